@@ -1,0 +1,3 @@
+"""Transparent-object perception on RGB-D frames (numpy + OpenCV; never imports MuJoCo)."""
+
+__all__: list[str] = []

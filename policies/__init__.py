@@ -1,0 +1,3 @@
+"""Policies that map TransGrasp observations to actions."""
+
+__all__: list[str] = []

@@ -1,0 +1,11 @@
+"""The exceptions TransGrasp raises, all from one base so callers can catch them together."""
+
+from __future__ import annotations
+
+
+class TransGraspError(Exception):
+    """Base of every error raised by TransGrasp."""
+
+
+class SceneError(TransGraspError, ValueError):
+    """A scene that cannot be built as asked (bad parameter, objects that do not fit)."""

@@ -1,0 +1,33 @@
+"""Glassware and distractor objects: definition files, their meshes and collision pieces."""
+
+from .definition import OPTICAL_CLASSES, ObjectDefinition, Profile, load_definition, parse_definition
+from .errors import ObjectDefinitionError
+from .geometry import (
+    MassProperties,
+    collision_pieces,
+    mass,
+    mass_properties,
+    model_points,
+    outer_shell,
+    render_mesh,
+)
+from .library import THESIS_OBJECTS, list_objects, load_object
+
+__all__ = [
+    "OPTICAL_CLASSES",
+    "THESIS_OBJECTS",
+    "MassProperties",
+    "ObjectDefinition",
+    "ObjectDefinitionError",
+    "Profile",
+    "collision_pieces",
+    "list_objects",
+    "load_definition",
+    "load_object",
+    "mass",
+    "mass_properties",
+    "model_points",
+    "outer_shell",
+    "parse_definition",
+    "render_mesh",
+]

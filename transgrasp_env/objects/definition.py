@@ -1,0 +1,300 @@
+"""Object definition files: one TOML file describes one rotationally symmetric object.
+
+Every glassware item and distractor is a solid of revolution about its vertical axis,
+given by its outer profile. Units are metres and kg/m³; the origin is the centre of the
+bottom face (the point resting on the table), z up.
+
+Example (``assets/objects/beaker_250ml.toml``)::
+
+    name = "beaker_250ml"                  # required; letters, digits, '_' and '-'
+    description = "Low-form beaker, 250 ml" # optional
+    optical_class = "glass"                 # required: glass | absorber | specular | diffuse
+    density = 2230.0                        # kg/m³; optional for glass (2230), else required
+    rgba = [0.85, 0.92, 0.95, 0.15]         # render colour; optional for glass, else required
+    specular = 1.0                          # optional MuJoCo material hints, each in [0, 1]
+    shininess = 0.95
+    reflectance = 0.05
+
+    [profile]
+    points = [[0.0335, 0.0], [0.0350, 0.0015], [0.0350, 0.095]]   # [r, z] pairs
+    hollow = true          # open-topped vessel with a cavity (default false: solid body)
+    wall = 0.0015          # wall thickness; required when hollow, not allowed otherwise
+    cavity_from = 0.0015   # height of the cavity floor; default = wall
+
+    [rest]
+    support = "upright"    # optional; the only pose offered: standing on its z = 0 face
+
+Meaning of the profile:
+
+- ``points`` is the OUTER radius over height, at least two points, z strictly increasing,
+  starting at z = 0 and ending at the top (rim) of the object. Every r is > 0: the bottom
+  (z = 0) and, for solid bodies, the top are closed by flat discs. Straight segments join
+  the points; add points to round a curve.
+- ``hollow = true`` makes an open-topped vessel: above ``cavity_from`` the body is a wall
+  of thickness ``wall`` (the outer profile offset inwards, normal to the surface), open at
+  the top, with a flat cavity floor at ``cavity_from``. Below it the body is solid glass:
+  that is the thick base of a tumbler (cavity_from a few mm), the solid stem and foot of a
+  wine glass or goblet (cavity_from at the bottom of the bowl), or the foot of a graduated
+  cylinder (cavity_from at the top of the foot). An Erlenmeyer flask or beaker is hollow
+  from the base (cavity_from = wall).
+- ``hollow = false`` is a closed solid body (a can, a closed bottle, a lidded jar): the
+  physics treats it as full, ``density`` is then an effective density (mass / outer volume).
+
+Unknown keys anywhere are rejected, so that a typo does not silently fall back to a default.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+
+from .errors import ObjectDefinitionError
+from .profile import offset_inwards
+
+OPTICAL_CLASSES = ("glass", "absorber", "specular", "diffuse")
+"""glass: transparent, drops depth; absorber: dark matte, drops depth; specular: shiny
+metal, drops depth; diffuse: ordinary opaque object, measured normally."""
+
+SUPPORTS = ("upright",)
+GLASS_DENSITY = 2230.0  # kg/m³, borosilicate
+GLASS_RGBA = (0.85, 0.92, 0.95, 0.15)
+MIN_CAVITY_RADIUS = 5e-4  # m: a cavity narrower than this anywhere is a wall mistake
+_MAX_SIZE = 1.0  # m: larger numbers are almost surely millimetres
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
+
+_TOP_KEYS = {
+    "name", "description", "optical_class", "density", "rgba",
+    "specular", "shininess", "reflectance", "profile", "rest",
+}
+_PROFILE_KEYS = {"points", "hollow", "wall", "cavity_from"}
+_REST_KEYS = {"support"}
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Outer profile of a solid of revolution, and where it is hollow."""
+
+    points: tuple[tuple[float, float], ...]
+    hollow: bool = False
+    wall: float | None = None
+    cavity_from: float | None = None
+
+    def array(self) -> np.ndarray:
+        """The points as an (n, 2) float array of (r, z)."""
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def height(self) -> float:
+        return self.points[-1][1]
+
+    @property
+    def max_radius(self) -> float:
+        return max(r for r, _ in self.points)
+
+    @property
+    def base_radius(self) -> float:
+        """Radius of the flat bottom face the object stands on."""
+        return self.points[0][0]
+
+    def inner(self) -> np.ndarray | None:
+        """Inner wall (r, z) from the cavity floor to the rim, or None for a solid body."""
+        if not self.hollow:
+            return None
+        return _inner(self.points, self.wall, self.cavity_from)
+
+
+@dataclass(frozen=True)
+class ObjectDefinition:
+    """One object as its definition file describes it (hashable: geometry caches by it)."""
+
+    name: str
+    optical_class: str
+    profile: Profile
+    density: float
+    rgba: tuple[float, float, float, float]
+    description: str = ""
+    specular: float | None = None
+    shininess: float | None = None
+    reflectance: float | None = None
+    support: str = "upright"
+    source: str = field(default="", compare=False)
+
+
+@cache
+def _inner(points: tuple[tuple[float, float], ...], wall: float, cavity_from: float) -> np.ndarray:
+    inner = offset_inwards(np.asarray(points, dtype=float), wall, cavity_from)
+    inner.setflags(write=False)
+    return inner
+
+
+def load_definition(path: str | Path) -> ObjectDefinition:
+    """Read and validate one definition file."""
+    path = Path(path)
+    source = path.name
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ObjectDefinitionError(source, "file", f"no such file: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ObjectDefinitionError(source, "file", f"not valid TOML ({exc})") from None
+    return parse_definition(data, source=source, origin=str(path))
+
+
+def parse_definition(data: dict[str, Any], source: str = "<dict>", origin: str = "") -> ObjectDefinition:
+    """Validate an already-parsed TOML table; `source` names it in error messages."""
+    v = _Validator(source)
+    v.no_unknown(data, _TOP_KEYS, "")
+    name = v.string(data, "name", required=True)
+    if not _NAME.match(name):
+        v.fail("name", f"must start with a letter and hold only letters, digits, '_' or '-' (got {name!r})")
+    optical = v.string(data, "optical_class", required=True)
+    if optical not in OPTICAL_CLASSES:
+        v.fail("optical_class", f"must be one of {', '.join(OPTICAL_CLASSES)} (got {optical!r})")
+    glass = optical == "glass"
+    density = v.number(data, "density", required=not glass, why="for a non-glass object")
+    density = GLASS_DENSITY if density is None else density
+    if density <= 0:
+        v.fail("density", f"must be > 0 kg/m³ (got {density})")
+    rgba = v.rgba(data, required=not glass)
+    hints = {k: v.unit(data, k) for k in ("specular", "shininess", "reflectance")}
+    profile = _profile(v, data.get("profile"))
+    rest = data.get("rest", {})
+    if not isinstance(rest, dict):
+        v.fail("rest", "must be a table ([rest])")
+    v.no_unknown(rest, _REST_KEYS, "rest.")
+    support = v.string(rest, "support", prefix="rest.") or "upright"
+    if support not in SUPPORTS:
+        v.fail("rest.support", f"must be one of {', '.join(SUPPORTS)} (got {support!r})")
+    return ObjectDefinition(
+        name=name,
+        optical_class=optical,
+        profile=profile,
+        density=float(density),
+        rgba=rgba or GLASS_RGBA,
+        description=v.string(data, "description") or "",
+        support=support,
+        source=origin or source,
+        **hints,
+    )
+
+
+def _profile(v: _Validator, table: Any) -> Profile:
+    if table is None:
+        v.fail("profile", "missing table [profile]")
+    if not isinstance(table, dict):
+        v.fail("profile", "must be a table ([profile])")
+    v.no_unknown(table, _PROFILE_KEYS, "profile.")
+    points = _points(v, table.get("points"))
+    hollow = table.get("hollow", False)
+    if not isinstance(hollow, bool):
+        v.fail("profile.hollow", f"must be true or false (got {hollow!r})")
+    wall = v.number(table, "wall", prefix="profile.", required=hollow, why="when hollow = true")
+    cavity_from = v.number(table, "cavity_from", prefix="profile.")
+    if not hollow:
+        for key, value in (("wall", wall), ("cavity_from", cavity_from)):
+            if value is not None:
+                v.fail(f"profile.{key}", "only allowed when hollow = true")
+        return Profile(points=points)
+    if wall <= 0:
+        v.fail("profile.wall", f"must be > 0 m (got {wall})")
+    cavity_from = wall if cavity_from is None else cavity_from
+    height = points[-1][1]
+    if not 0 < cavity_from < height:
+        v.fail("profile.cavity_from", f"must lie between 0 and the top z = {height} m (got {cavity_from})")
+    for i, (r, z) in enumerate(points):
+        if z >= cavity_from and wall >= r:
+            v.fail("profile.wall", f"must be less than the outer radius (got wall {wall} >= r {r} at profile.points[{i}])")
+    profile = Profile(points=points, hollow=True, wall=wall, cavity_from=cavity_from)
+    inner = profile.inner()
+    k = int(np.argmin(inner[:, 0]))
+    if inner[k, 0] < MIN_CAVITY_RADIUS:
+        v.fail(
+            "profile.wall",
+            f"a {wall} m wall closes the cavity at z = {inner[k, 1]:.4f} m (inner radius "
+            f"{inner[k, 0]:.4f} m); thin the wall or raise profile.cavity_from",
+        )
+    return profile
+
+
+def _points(v: _Validator, raw: Any) -> tuple[tuple[float, float], ...]:
+    if raw is None:
+        v.fail("profile.points", "missing; expected [[r, z], ...] in metres")
+    if not isinstance(raw, list) or len(raw) < 2:
+        v.fail("profile.points", "expected a list of at least two [r, z] pairs")
+    points = []
+    for i, pair in enumerate(raw):
+        where = f"profile.points[{i}]"
+        if not (isinstance(pair, list) and len(pair) == 2 and all(_is_number(x) for x in pair)):
+            v.fail(where, f"expected [r, z], two numbers in metres (got {pair!r})")
+        r, z = float(pair[0]), float(pair[1])
+        if r <= 0:
+            v.fail(where, f"r must be > 0 (got {r})")
+        if max(r, z) > _MAX_SIZE:
+            v.fail(where, f"expected metres; {max(r, z)} looks like millimetres")
+        if i == 0 and z != 0:
+            v.fail(where, f"z of the first point must be 0, the bottom on the table (got {z})")
+        if i > 0 and z <= points[-1][1]:
+            v.fail(where, f"z must increase (got {z} after {points[-1][1]})")
+        points.append((r, z))
+    return tuple(points)
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+class _Validator:
+    """Typed field access that raises ObjectDefinitionError naming the source and field."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, field_name: str, message: str) -> NoReturn:
+        raise ObjectDefinitionError(self.source, field_name, message)
+
+    def no_unknown(self, table: dict[str, Any], allowed: set[str], prefix: str) -> None:
+        for key in table:
+            if key not in allowed:
+                self.fail(f"{prefix}{key}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
+
+    def string(self, table: dict, key: str, required: bool = False, prefix: str = "") -> str | None:
+        value = table.get(key)
+        if value is None:
+            if required:
+                self.fail(prefix + key, "missing (a string is required)")
+            return None
+        if not isinstance(value, str):
+            self.fail(prefix + key, f"must be a string (got {value!r})")
+        return value
+
+    def number(self, table: dict, key: str, prefix: str = "", required: bool = False, why: str = "") -> float | None:
+        value = table.get(key)
+        if value is None:
+            if required:
+                self.fail(prefix + key, f"missing (a number is required {why})" if why else "missing (a number is required)")
+            return None
+        if not _is_number(value):
+            self.fail(prefix + key, f"must be a number (got {value!r})")
+        return float(value)
+
+    def unit(self, table: dict, key: str) -> float | None:
+        value = self.number(table, key)
+        if value is not None and not 0.0 <= value <= 1.0:
+            self.fail(key, f"must lie in [0, 1] (got {value})")
+        return value
+
+    def rgba(self, table: dict, required: bool) -> tuple[float, float, float, float] | None:
+        value = table.get("rgba")
+        if value is None:
+            if required:
+                self.fail("rgba", "missing (four numbers in [0, 1] are required for a non-glass object)")
+            return None
+        if not (isinstance(value, list) and len(value) == 4 and all(_is_number(x) and 0 <= x <= 1 for x in value)):
+            self.fail("rgba", f"expected four numbers in [0, 1] (got {value!r})")
+        return tuple(float(x) for x in value)

@@ -1,0 +1,216 @@
+"""Seeded scenes: the PR2, a lab table, and glassware and distractors standing on it."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
+from transgrasp_env.errors import SceneError
+from transgrasp_env.objects import (OPTICAL_CLASSES, THESIS_OBJECTS, ObjectDefinition,
+                                    list_objects, load_object)
+from transgrasp_env.pr2.head import look_at
+from transgrasp_env.pr2.model import load_pr2, load_pr2_spec
+from transgrasp_env.pr2.names import HEAD_CAMERA, HOME_KEYFRAME
+from transgrasp_env.scene.lighting import add_lights
+from transgrasp_env.scene.object_bodies import add_object_assets, add_object_body
+from transgrasp_env.scene.placement import Spot, sample_spots
+from transgrasp_env.scene.table import Table, add_table
+
+DROP_HEIGHT = 0.001  # m: objects start this far above the top and settle onto it
+IMAGE_MARGIN = 8  # px: every object must lie this far inside the head camera's image
+DISTRACTOR_CLASSES = ("absorber", "specular", "diffuse")
+ROBOT_ABSORBER_MATERIALS = ("pr2_black",)  # dark parts a Kinect reads as holes
+
+ObjectSource = str | Path | ObjectDefinition
+
+
+@dataclass(frozen=True)
+class PlacedObject:
+    """One object of a scene, as placed (its pose when the scene starts)."""
+
+    name: str
+    kind: str
+    optical_class: str
+    pose: np.ndarray = field(repr=False)
+    distance: float
+    definition: ObjectDefinition = field(repr=False)
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.pose[:3, 3]
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A compiled scene and what is in it. Start it with `reset(data)`."""
+
+    model: mujoco.MjModel = field(repr=False)
+    seed: int
+    objects: tuple[PlacedObject, ...]
+    table: Table
+    geom_optical_class: tuple[str, ...] = field(repr=False)
+    geom_object: np.ndarray = field(repr=False)  # per geom: index into objects, −1 if none
+
+    def object(self, name: str) -> PlacedObject:
+        for placed in self.objects:
+            if placed.name == name:
+                return placed
+        raise KeyError(f"no object {name!r} in this scene; it has {[o.name for o in self.objects]}")
+
+    def reset(self, data: mujoco.MjData) -> None:
+        """Puts `data` at the scene's start: robot at home, head on the objects, objects placed."""
+        mujoco.mj_resetDataKeyframe(self.model, data, self.model.key(HOME_KEYFRAME).id)
+        mujoco.mj_forward(self.model, data)
+
+
+def _definition(source: ObjectSource) -> ObjectDefinition:
+    return source if isinstance(source, ObjectDefinition) else load_object(source)
+
+
+@cache
+def _bare_pr2() -> mujoco.MjModel:
+    return load_pr2()
+
+
+def _head_aim(centre: np.ndarray) -> tuple[np.ndarray, tuple[float, float]]:
+    """Home qpos of the bare PR2 with the head turned onto `centre`, and the head angles."""
+    model = _bare_pr2()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEYFRAME).id)
+    angles = look_at(model, data, centre)
+    data.qpos[model.joint("head_pan_joint").qposadr[0]] = angles[0]
+    data.qpos[model.joint("head_tilt_joint").qposadr[0]] = angles[1]
+    return data.qpos.copy(), angles
+
+
+def _all_in_view(spots: list[Spot], heights: list[float], table: Table, robot_qpos: np.ndarray
+                 ) -> bool:
+    model = _bare_pr2()
+    data = mujoco.MjData(model)
+    data.qpos[:] = robot_qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    width, height = (int(v) for v in model.cam_resolution[model.camera(HEAD_CAMERA).id])
+    K = camera_intrinsics(model, HEAD_CAMERA, width, height)
+    pose = camera_pose_optical(model, data, HEAD_CAMERA)
+    angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    for spot, object_height in zip(spots, heights):
+        rim = np.stack([np.cos(angles), np.sin(angles)], axis=1) * spot.radius + spot.xy
+        points = np.concatenate([np.column_stack([rim, np.full(12, table.height + z)])
+                                 for z in (0.0, object_height)])
+        pixels, depth = project_points(points, K, pose)
+        if np.any(depth <= 0) or np.any(pixels < IMAGE_MARGIN) or \
+                np.any(pixels[:, 0] > width - IMAGE_MARGIN) or \
+                np.any(pixels[:, 1] > height - IMAGE_MARGIN):
+            return False
+    return True
+
+
+def _choose_distractors(count: int, rng: np.random.Generator) -> list[ObjectDefinition]:
+    pool = [name for cls in DISTRACTOR_CLASSES for name in list_objects(cls)]
+    if count > len(pool):
+        raise SceneError(f"n_distractors={count}, but the library holds only {len(pool)} distractors")
+    return [load_object(name) for name in rng.choice(pool, size=count, replace=False)]
+
+
+def _geom_tables(model: mujoco.MjModel, placed: list[PlacedObject]) -> tuple[tuple[str, ...], np.ndarray]:
+    index = {o.name: i for i, o in enumerate(placed)}
+    absorber_materials = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
+                          for name in ROBOT_ABSORBER_MATERIALS}
+    classes, owners = [], np.full(model.ngeom, -1, dtype=int)
+    for g in range(model.ngeom):
+        owner = index.get(model.body(model.geom_bodyid[g]).name, -1)
+        owners[g] = owner
+        if owner >= 0:
+            classes.append(placed[owner].optical_class)
+        elif model.geom_matid[g] in absorber_materials:
+            classes.append("absorber")
+        else:
+            classes.append("diffuse")
+    return tuple(classes), owners
+
+
+def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
+                n_distractors: int = 3, distractors: Sequence[ObjectSource] | None = None,
+                distance_range: tuple[float, float] = (0.45, 1.0), table: Table = Table(),
+                attempts: int = 50) -> Scene:
+    """Builds and compiles a seeded scene; the same arguments give the same scene.
+
+    `objects` are placed first, then `distractors` (or `n_distractors` drawn from the
+    library's non-glass objects). Each stands upright at a horizontal distance within
+    `distance_range` (m) of the robot's centre, none overlapping, all inside the head
+    camera's view once the head is turned onto them. Table colour, grain and lighting
+    are drawn from the seed too.
+    """
+    if not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise SceneError(f"seed must be a non-negative integer, got {seed!r}")
+    near, far = distance_range
+    if not 0 < near < far:
+        raise SceneError(f"distance_range must be (near, far) with 0 < near < far, got {distance_range}")
+    rng = np.random.default_rng(seed)
+    chosen = [_definition(o) for o in objects]
+    chosen += ([_definition(o) for o in distractors] if distractors is not None
+               else _choose_distractors(n_distractors, rng))
+    if not chosen:
+        raise SceneError("a scene needs at least one object")
+    radii = [d.profile.max_radius for d in chosen]
+    heights = [d.profile.height for d in chosen]
+    for _ in range(attempts):
+        spots = sample_spots(radii, distance_range, table, rng)
+        if spots is None:
+            continue
+        centre = np.array([*np.mean([s.xy for s in spots], axis=0),
+                           table.height + 0.5 * float(np.mean(heights))])
+        robot_qpos, _ = _head_aim(centre)
+        if _all_in_view(spots, heights, table, robot_qpos):
+            break
+    else:
+        raise SceneError(
+            f"could not place {len(chosen)} objects at {near}-{far} m from the robot, apart and "
+            f"in the head camera's view, in {attempts} attempts: use fewer objects or a wider "
+            "distance_range")
+
+    spec = load_pr2_spec()
+    spec.modelname = f"transgrasp scene {seed}"
+    add_table(spec, table, rng)
+    add_lights(spec, table.centre, rng)
+    counts: dict[str, int] = {}
+    placed: list[PlacedObject] = []
+    for defn in chosen:
+        if defn.name not in counts:
+            add_object_assets(spec, defn)
+        counts[defn.name] = counts.get(defn.name, 0) + 1
+    seen: dict[str, int] = {}
+    object_qpos = []
+    for defn, spot in zip(chosen, spots):
+        seen[defn.name] = seen.get(defn.name, 0) + 1
+        name = defn.name if counts[defn.name] == 1 else f"{defn.name}_{seen[defn.name]}"
+        position = np.array([*spot.xy, table.height + DROP_HEIGHT])
+        add_object_body(spec, defn, name, position, spot.yaw)
+        pose = np.eye(4)
+        pose[:3, :3] = Rotation.from_euler("z", spot.yaw).as_matrix()
+        pose[:3, 3] = position
+        quat_xyzw = Rotation.from_euler("z", spot.yaw).as_quat()
+        object_qpos += [*position, quat_xyzw[3], *quat_xyzw[:3]]
+        placed.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
+                                   pose=pose, distance=spot.distance, definition=defn))
+    home = spec.key(HOME_KEYFRAME)
+    home.qpos = np.concatenate([robot_qpos, object_qpos])
+    ctrl = np.array(home.ctrl)
+    model = spec.compile()
+    for joint in ("head_pan_joint", "head_tilt_joint"):
+        actuator = model.actuator(joint.removesuffix("_joint")).id
+        ctrl[actuator] = robot_qpos[model.joint(joint).qposadr[0]]
+    home.ctrl = ctrl
+    model = spec.compile()
+    classes, owners = _geom_tables(model, placed)
+    assert set(classes) <= set(OPTICAL_CLASSES)
+    return Scene(model=model, seed=int(seed), objects=tuple(placed), table=table,
+                 geom_optical_class=classes, geom_object=owners)

@@ -1,0 +1,48 @@
+"""Where objects stand: seeded, non-overlapping spots on the table at chosen robot distances."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from transgrasp_env.scene.table import Table
+
+CLEARANCE = 0.03  # m between neighbouring objects: room for a finger
+EDGE_MARGIN = 0.02  # m from an object to a table edge
+MAX_BEARING = math.radians(40.0)  # rad either side of straight ahead
+
+
+@dataclass(frozen=True)
+class Spot:
+    """An object's footprint: centre on the table (robot frame, m), radius, yaw."""
+
+    xy: np.ndarray
+    radius: float
+    yaw: float
+
+    @property
+    def distance(self) -> float:
+        """Horizontal distance from the robot's centre (base_footprint) to the object's axis."""
+        return float(np.hypot(*self.xy))
+
+
+def sample_spots(radii: list[float], distance_range: tuple[float, float], table: Table,
+                 rng: np.random.Generator, tries_per_object: int = 200) -> list[Spot] | None:
+    """One spot per radius, or None when they did not all fit after the given tries."""
+    near, far = distance_range
+    spots: list[Spot] = []
+    for radius in radii:
+        for _ in range(tries_per_object):
+            distance = math.sqrt(rng.uniform(near ** 2, far ** 2))  # uniform over the area
+            bearing = rng.uniform(-MAX_BEARING, MAX_BEARING)
+            xy = distance * np.array([math.cos(bearing), math.sin(bearing)])
+            if not table.contains(xy, radius + EDGE_MARGIN):
+                continue
+            if all(np.linalg.norm(xy - s.xy) >= radius + s.radius + CLEARANCE for s in spots):
+                spots.append(Spot(xy=xy, radius=radius, yaw=float(rng.uniform(-math.pi, math.pi))))
+                break
+        else:
+            return None
+    return spots

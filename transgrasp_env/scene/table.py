@@ -1,0 +1,75 @@
+"""The lab table in front of the PR2: its size, and a top whose look the seed varies."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from transgrasp_env.scene.contact import WORLD_CONTYPE, WORLD_CONAFFINITY
+
+# Table tops a lab has: light laminate, grey epoxy resin, pale wood, white melamine.
+TOP_COLOURS = np.array([[0.78, 0.74, 0.66], [0.45, 0.47, 0.48], [0.72, 0.58, 0.42],
+                        [0.88, 0.88, 0.86], [0.60, 0.64, 0.60]])
+
+
+@dataclass(frozen=True)
+class Table:
+    """A rectangular table in the robot's frame (x ahead, y left, metres).
+
+    The front edge stands just beyond the PR2's base; the top is higher than the base, so
+    the base may sit partly under it, as on the real robot.
+    """
+
+    height: float = 0.75
+    front: float = 0.30
+    depth: float = 1.2
+    width: float = 1.4
+    thickness: float = 0.03
+
+    def __post_init__(self) -> None:
+        for name in ("height", "depth", "width", "thickness"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"table {name} must be positive, got {getattr(self, name)}")
+        if self.front < 0.2:
+            raise ValueError(f"table front edge at x={self.front} m would cut into the PR2's base")
+
+    @property
+    def centre(self) -> np.ndarray:
+        return np.array([self.front + self.depth / 2, 0.0, self.height])
+
+    def contains(self, xy: np.ndarray, margin: float) -> bool:
+        """Whether a point of the top lies at least `margin` inside its edges."""
+        x, y = xy
+        return (self.front + margin <= x <= self.front + self.depth - margin
+                and abs(y) <= self.width / 2 - margin)
+
+
+def add_table(spec: mujoco.MjSpec, table: Table, rng: np.random.Generator) -> None:
+    """Adds the table (top and legs) to `spec`, its colour and grain drawn from `rng`."""
+    colour = np.clip(TOP_COLOURS[rng.integers(len(TOP_COLOURS))] + rng.normal(0, 0.03, 3), 0, 1)
+    texture = spec.add_texture(name="table_top", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                               builtin=mujoco.mjtBuiltin.mjBUILTIN_FLAT,
+                               mark=mujoco.mjtMark.mjMARK_RANDOM,
+                               random=float(rng.uniform(0.02, 0.2)), width=256, height=256)
+    texture.rgb1 = colour
+    texture.markrgb = np.clip(colour * rng.uniform(0.8, 0.95), 0, 1)
+    top = spec.add_material(name="table_top", rgba=[1, 1, 1, 1],
+                            specular=float(rng.uniform(0.05, 0.3)),
+                            shininess=float(rng.uniform(0.1, 0.5)))
+    top.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "table_top"
+    top.texrepeat = [3, 3]
+    spec.add_material(name="table_leg", rgba=[0.3, 0.3, 0.32, 1])
+    body = spec.worldbody.add_body(name="table", pos=table.centre)
+    half = [table.depth / 2, table.width / 2, table.thickness / 2]
+    body.add_geom(name="table_top", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
+                  pos=[0, 0, -table.thickness / 2], material="table_top",
+                  contype=WORLD_CONTYPE, conaffinity=WORLD_CONAFFINITY, friction=[0.6, 0.01, 0.001])
+    leg_height = table.height - table.thickness
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.025, 0.025, leg_height / 2],
+                          pos=[sx * (half[0] - 0.05), sy * (half[1] - 0.05),
+                               -table.thickness - leg_height / 2],
+                          material="table_leg", contype=0, conaffinity=0, group=2)
