@@ -10,13 +10,18 @@ from pathlib import Path
 from transgrasp_env.errors import TransGraspError
 
 
-def _scene(args: argparse.Namespace) -> int:
+def _scene_from_args(args: argparse.Namespace):
     from transgrasp_env.objects import THESIS_OBJECTS
     from transgrasp_env.scene import build_scene
+
+    return build_scene(args.seed, objects=args.objects or THESIS_OBJECTS,
+                       n_distractors=args.distractors, distance_range=tuple(args.distance))
+
+
+def _scene(args: argparse.Namespace) -> int:
     from transgrasp_env.scene.snapshot import write_snapshot
 
-    scene = build_scene(args.seed, objects=args.objects or THESIS_OBJECTS,
-                        n_distractors=args.distractors, distance_range=tuple(args.distance))
+    scene = _scene_from_args(args)
     summary = write_snapshot(scene, args.out, args.width, args.height)
     print(f"scene seed {summary['seed']}: {len(summary['objects'])} objects on a table "
           f"{summary['table_height_m']:.2f} m high")
@@ -30,20 +35,61 @@ def _scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def _capture(args: argparse.Namespace) -> int:
+    import imageio.v3 as iio
+    import mujoco
+    import numpy as np
+
+    from perception import write_rgbd
+    from transgrasp_env.sensors import KinectConfig, KinectSensor
+    from transgrasp_env.sensors.preview import frame_picture
+
+    scene = _scene_from_args(args)
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, args.width, args.height, KinectConfig(ideal=args.ideal)) as sensor:
+        frame = sensor.capture(data, np.random.default_rng(args.seed))
+    stem = f"seed{args.seed:04d}"
+    paths = write_rgbd(frame.as_rgbd(), args.out, stem)
+    truth = frame.ground_truth
+    iio.imwrite(args.out / f"{stem}_object_ids.png", (truth.object_ids + 1).astype(np.uint16))
+    iio.imwrite(args.out / f"{stem}_preview.png", frame_picture(frame))
+    print(f"captured seed {args.seed} at {args.width}x{args.height}: "
+          f"{np.isnan(frame.depth).mean():.1%} of pixels without depth")
+    for index, obj in enumerate(truth.objects):
+        pixels = truth.object_ids == index
+        holes = np.isnan(frame.depth[pixels]).mean() if pixels.any() else float("nan")
+        print(f"  {obj.name:28s} {obj.optical_class:9s} {int(pixels.sum()):6d} px, "
+              f"{holes:6.1%} without depth")
+    print(f"wrote {', '.join(str(p) for p in paths.values())}, "
+          f"{stem}_object_ids.png (0 = no object, i = object i-1), {stem}_preview.png")
+    return 0
+
+
+def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
+                        help="glassware names or .toml files (default: the thesis's five)")
+    parser.add_argument("--distractors", type=int, default=3, help="number of opaque distractors")
+    parser.add_argument("--distance", type=float, nargs=2, default=[0.45, 1.0],
+                        metavar=("NEAR", "FAR"), help="object distance range from the robot (m)")
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transgrasp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     scene = commands.add_parser("scene", help="build a seeded scene, render it, list what is in it")
-    scene.add_argument("--seed", type=int, default=0)
+    _add_scene_arguments(scene)
     scene.add_argument("--out", type=Path, default=Path("runs/scene"))
-    scene.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
-                       help="glassware names or .toml files (default: the thesis's five)")
-    scene.add_argument("--distractors", type=int, default=3, help="number of opaque distractors")
-    scene.add_argument("--distance", type=float, nargs=2, default=[0.45, 1.0],
-                       metavar=("NEAR", "FAR"), help="object distance range from the robot (m)")
-    scene.add_argument("--width", type=int, default=640)
-    scene.add_argument("--height", type=int, default=480)
     scene.set_defaults(run=_scene)
+    capture = commands.add_parser(
+        "capture", help="record one head-Kinect frame of a seeded scene (PNG + 16-bit depth + K)")
+    _add_scene_arguments(capture)
+    capture.add_argument("--out", type=Path, default=Path("runs/frames"))
+    capture.add_argument("--ideal", action="store_true", help="switch every sensor effect off")
+    capture.set_defaults(run=_capture)
     return parser
 
 
@@ -51,7 +97,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except TransGraspError as exc:
+    except (TransGraspError, ValueError) as exc:
         print(f"transgrasp {args.command}: {exc}", file=sys.stderr)
         return 2
 

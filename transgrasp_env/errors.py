@@ -9,3 +9,7 @@ class TransGraspError(Exception):
 
 class SceneError(TransGraspError, ValueError):
     """A scene that cannot be built as asked (bad parameter, objects that do not fit)."""
+
+
+class RenderingError(TransGraspError, RuntimeError):
+    """No usable OpenGL context for offscreen rendering (e.g. no display and no EGL)."""

@@ -1,0 +1,157 @@
+"""The head Kinect's sensor model: holes where a real Kinect has them, and nowhere else."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from perception import read_rgbd, write_rgbd
+from tests.kinect_fixtures import wall_scene
+from transgrasp_env import build_scene
+from transgrasp_env.pr2.names import HEAD_CAMERA
+from transgrasp_env.sensors import KinectConfig, KinectSensor
+
+SMALL = (320, 240)
+DARK_AND_SHINY = ["black_mug", "black_bottle", "steel_can"]
+
+
+def _capture(scene, config=None, size=SMALL, seed=0, data=None):
+    if data is None:
+        data = mujoco.MjData(scene.model)
+        scene.reset(data)
+    with KinectSensor(scene, *size, config=config) as sensor:
+        return sensor.capture(data, np.random.default_rng(seed))
+
+
+@pytest.fixture(scope="module")
+def far_scenes():
+    return [build_scene(seed, distractors=DARK_AND_SHINY, distance_range=(0.6, 1.2))
+            for seed in (101, 102, 103)]
+
+
+def test_glass_and_dark_objects_leave_holes_or_show_what_is_behind(far_scenes) -> None:
+    glass, dark = [], []
+    for scene in far_scenes:
+        frame = _capture(scene)
+        truth = frame.ground_truth
+        for index, obj in enumerate(truth.objects):
+            pixels = truth.object_ids == index
+            if pixels.sum() < 30:
+                continue
+            depth = frame.depth[pixels]
+            behind = truth.depth_behind_glass[pixels]
+            lost = np.isnan(depth) | (np.abs(depth - behind) < 0.03) & (behind > truth.ideal_depth[pixels] + 0.01)
+            if obj.optical_class == "glass":
+                glass.append(lost.mean())
+            elif obj.optical_class == "absorber":
+                dark.append(np.isnan(depth).mean())
+    assert len(glass) >= 12 and len(dark) >= 5
+    assert np.median(glass) >= 0.7
+    assert np.median(dark) >= 0.9
+
+
+def test_diffuse_table_reads_true_within_noise(far_scenes) -> None:
+    config = KinectConfig()
+    for scene in far_scenes:
+        frame = _capture(scene, config)
+        truth = frame.ground_truth
+        table = truth.geom_ids == scene.model.geom("table_top").id
+        ideal = truth.ideal_depth[table]
+        in_range = (ideal > config.min_range) & (ideal < config.max_range)
+        measured, ideal = frame.depth[table][in_range], ideal[in_range]
+        sigma = np.sqrt((ideal ** 2 / (config.ir_focal_px * config.baseline)
+                         * config.disparity_noise_px) ** 2 + config.depth_step(ideal) ** 2 / 12)
+        good = np.isfinite(measured) & (np.abs(measured - ideal) <= 3 * sigma)
+        assert good.mean() >= 0.97
+
+
+@pytest.mark.parametrize("distance", [0.8, 1.5, 3.0])
+def test_depth_steps_on_a_flat_wall_grow_as_z_squared(distance: float) -> None:
+    scene, data = wall_scene(distance, tilt_deg=30)
+    config = KinectConfig()
+    frame = _capture(scene, config, size=(640, 480), data=data)
+    near = np.isfinite(frame.depth) & (np.abs(frame.ground_truth.ideal_depth - distance)
+                                       < 0.05 * distance)
+    steps = np.diff(np.unique(frame.depth[near]))
+    assert np.median(steps) == pytest.approx(config.depth_step(distance), rel=0.10)
+
+
+def test_projector_shadow_falls_left_of_an_edge_and_widens_with_the_gap() -> None:
+    config = KinectConfig(edge_dropout=0.0, diffuse_dropout=0.0)
+    widths = []
+    for wall in (1.0, 1.5):
+        scene, data = wall_scene(wall, box_distance=0.7)
+        frame = _capture(scene, config, size=(640, 480), data=data)
+        row = frame.height // 2
+        box = np.flatnonzero(np.abs(frame.ground_truth.ideal_depth[row] - 0.7) < 0.01)
+        holes = np.isnan(frame.depth[row])
+        left = holes[:box[0]][::-1]
+        width = int(np.argmin(left)) if not left.all() else len(left)
+        assert not holes[box[-1] + 1:box[-1] + 4].any(), "no shadow on the projector's side"
+        expected = frame.K[0, 0] * config.baseline * (1 / 0.7 - 1 / wall)
+        assert abs(width - expected) <= 2.0
+        widths.append(width)
+    assert widths[1] > widths[0] + 10
+
+
+def test_same_seed_same_frame_and_ideal_mode_is_the_renderer(far_scenes) -> None:
+    scene = far_scenes[0]
+    a, b = _capture(scene, seed=5), _capture(scene, seed=5)
+    np.testing.assert_array_equal(a.rgb, b.rgb)
+    np.testing.assert_array_equal(a.depth, b.depth)
+    assert not np.array_equal(a.depth, _capture(scene, seed=6).depth, equal_nan=True)
+
+    ideal = _capture(scene, KinectConfig(ideal=True))
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with mujoco.Renderer(scene.model, SMALL[1], SMALL[0]) as renderer:
+        renderer.enable_depth_rendering()
+        renderer.update_scene(data, HEAD_CAMERA)
+        reference = renderer.render()
+    seen = np.isfinite(ideal.depth)
+    np.testing.assert_allclose(ideal.depth[seen], reference[seen], rtol=1e-5)
+    assert np.all(reference[~seen] > 0.99 * scene.model.vis.map.zfar * scene.model.stat.extent)
+
+
+def test_a_frame_written_and_read_back_is_the_same(far_scenes, tmp_path) -> None:
+    frame = _capture(far_scenes[1]).as_rgbd()
+    paths = write_rgbd(frame, tmp_path, "frame")
+    back = read_rgbd(paths["rgb"], paths["depth"], paths["intrinsics"])
+    np.testing.assert_array_equal(back.rgb, frame.rgb)
+    np.testing.assert_array_equal(np.isnan(back.depth), np.isnan(frame.depth))
+    valid = np.isfinite(frame.depth)
+    assert np.max(np.abs(back.depth[valid] - frame.depth[valid])) <= 0.0005 + 1e-6
+    np.testing.assert_allclose(back.K, frame.K)
+    np.testing.assert_allclose(back.world_from_camera, frame.world_from_camera)
+
+
+def test_ground_truth_names_every_object_and_its_pixels(far_scenes) -> None:
+    scene = far_scenes[2]
+    frame = _capture(scene)
+    truth = frame.ground_truth
+    assert [o.name for o in truth.objects] == [o.name for o in scene.objects]
+    for index, obj in enumerate(truth.objects):
+        assert (truth.object_ids == index).sum() > 30
+        np.testing.assert_allclose(obj.pose[:3, 3], scene.objects[index].position, atol=0.005)
+    assert truth.ideal_depth.dtype == np.float32 and frame.depth.dtype == np.float32
+
+
+def test_bad_sensor_settings_are_refused_with_a_clear_error(far_scenes) -> None:
+    scene = far_scenes[0]
+    with pytest.raises(ValueError, match="aspect ratio"):
+        KinectSensor(scene, 640, 640)
+    with pytest.raises(ValueError, match="does not exist"):
+        KinectSensor(scene, camera="no_such_camera")
+    with pytest.raises(ValueError, match="width"):
+        KinectSensor(scene, 0, 480)
+    with pytest.raises(ValueError, match="min_range"):
+        KinectConfig(min_range=-0.5)
+    with pytest.raises(ValueError, match="min_range < max_range"):
+        KinectConfig(min_range=3.0, max_range=2.0)
+    with pytest.raises(ValueError, match="probability"):
+        dataclasses.replace(KinectConfig(), glass_hole=1.5)
+    with KinectSensor(scene, *SMALL) as sensor, pytest.raises(TypeError, match="Generator"):
+        sensor.capture(mujoco.MjData(scene.model), rng=7)

@@ -1,0 +1,55 @@
+"""One Kinect frame: what the sensor returns, and the privileged ground truth beside it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perception.rgbd_io import RGBDFrame
+
+
+@dataclass(frozen=True)
+class ObjectInfo:
+    """An object in view: name, optical class, 4×4 world pose (bottom centre, z up)."""
+
+    name: str
+    kind: str
+    optical_class: str
+    pose: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """What no real sensor tells you, for evaluation only."""
+
+    object_ids: np.ndarray  # (H, W) int16: index into `objects`, −1 where no object
+    geom_ids: np.ndarray  # (H, W) int32: MuJoCo geom id of the first surface, −1 = nothing
+    optical_class: np.ndarray  # (H, W) uint8: index into OPTICAL_CLASSES, 255 = nothing
+    ideal_depth: np.ndarray  # (H, W) float32 m, first surface incl. glass, NaN = nothing
+    depth_behind_glass: np.ndarray  # (H, W) float32 m, first non-glass surface
+    objects: tuple[ObjectInfo, ...]
+
+
+@dataclass(frozen=True)
+class KinectFrame:
+    """Colour, depth (float32 m, NaN = no reading), intrinsics, pose, ground truth."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    K: np.ndarray
+    world_from_camera: np.ndarray  # 4×4, ROS optical frame
+    ground_truth: GroundTruth = field(repr=False)
+
+    def as_rgbd(self) -> RGBDFrame:
+        """The frame as a real sensor would record it: colour, depth, K and pose, no truth."""
+        return RGBDFrame(rgb=self.rgb, depth=self.depth, K=self.K,
+                         world_from_camera=self.world_from_camera)
+
+    @property
+    def width(self) -> int:
+        return self.rgb.shape[1]
+
+    @property
+    def height(self) -> int:
+        return self.rgb.shape[0]

@@ -1,0 +1,55 @@
+"""Glass as a camera sees it: Fresnel reflection and saturating lamp highlights.
+
+MuJoCo's renderer blends a transparent geom's whole colour by its alpha, specular
+included, so its glass highlights come out dim. On real glass the surface reflection does
+not depend on how transparent the body is: it follows Fresnel's law (≈4 % head-on, rising
+to total at grazing incidence) and a lamp's mirror image is far brighter than anything
+diffuse in the room, so it saturates the sensor. This module adds that reflection to the
+rendered colour at glass pixels, from the surface normals and the scene's lamps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from transgrasp_env.sensors.kinect_config import KinectConfig
+
+ROOM_REFLECTION = 170.0  # grey level of the room that glass mirrors at grazing incidence
+
+
+def fresnel_schlick(cos_theta: np.ndarray, index: float) -> np.ndarray:
+    """Reflectance of a dielectric surface at incidence cos θ (Schlick's approximation)."""
+    f0 = ((index - 1.0) / (index + 1.0)) ** 2
+    return f0 + (1.0 - f0) * (1.0 - np.clip(cos_theta, 0.0, 1.0)) ** 5
+
+
+def glass_reflections(rgb: np.ndarray, points: np.ndarray, normals: np.ndarray,
+                      lamp_positions: np.ndarray, lamp_specular: np.ndarray,
+                      config: KinectConfig) -> np.ndarray:
+    """New colours (N, 3) uint8 of glass pixels whose rendered colours are `rgb` (N, 3).
+
+    `points`, `normals` (N, 3) are camera-frame (optical); `lamp_positions` (L, 3) in the
+    same frame, `lamp_specular` (L, 3) the lamps' specular colours in [0, 1].
+    """
+    colour = rgb.astype(np.float32)
+    good = np.all(np.isfinite(normals), axis=1)
+    p, n = points[good], normals[good]
+    view = -p / np.sqrt(np.einsum("ij,ij->i", p, p))[:, None]
+    reflect = fresnel_schlick(np.einsum("ij,ij->i", n, view), config.glass_index)
+    added = np.repeat((reflect * ROOM_REFLECTION)[:, None], 3, axis=1)
+    # the lobe (n·h)^e is below 1e-3 of its peak outside n·h > LOBE_CUTOFF: skip those pixels
+    cutoff = np.float32(1e-3 ** (1.0 / config.glass_highlight_exponent))
+    for position, specular in zip(lamp_positions, lamp_specular):
+        half = position - p
+        half /= np.sqrt(np.einsum("ij,ij->i", half, half))[:, None]
+        half += view
+        half /= np.sqrt(np.einsum("ij,ij->i", half, half))[:, None]
+        alignment = np.einsum("ij,ij->i", n, half)
+        lit = np.flatnonzero(alignment > cutoff)
+        if len(lit) == 0:
+            continue
+        strength = config.glass_highlight_gain * alignment[lit] ** config.glass_highlight_exponent \
+            * fresnel_schlick(np.einsum("ij,ij->i", half[lit], view[lit]), config.glass_index)
+        added[lit] += 255.0 * strength[:, None] * specular[None, :]
+    colour[good] = colour[good] * (1.0 - reflect[:, None]) + added
+    return np.clip(colour, 0, 255).astype(np.uint8)

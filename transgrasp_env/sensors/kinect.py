@@ -1,0 +1,138 @@
+"""The head Kinect: renders a frame and passes it through the Kinect v1 sensor model."""
+
+from __future__ import annotations
+
+import time
+
+import cv2
+import mujoco
+import numpy as np
+
+from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
+from transgrasp_env.objects import OPTICAL_CLASSES
+from transgrasp_env.pr2.names import HEAD_CAMERA
+from transgrasp_env.scene import Scene
+from transgrasp_env.sensors.depth_model import (GLASS, NO_SURFACE, SPECULAR, SurfaceInputs,
+                                                apply_depth_model)
+from transgrasp_env.sensors.frame import GroundTruth, KinectFrame, ObjectInfo
+from transgrasp_env.sensors.glass_appearance import glass_reflections
+from transgrasp_env.sensors.kinect_config import KinectConfig
+from transgrasp_env.sensors.render_passes import PassRenderer
+from transgrasp_env.sensors.noise_fields import standard_normal
+from transgrasp_env.sensors.surface_normals import incidence_cosine, surface_normals
+
+
+class KinectSensor:
+    """An RGB-D sensor on one camera of a scene (the PR2's head Kinect by default).
+
+    The renderer is made on the first `capture` (an EGL context must not exist before a
+    fork) and freed by `close()`; the sensor is also a context manager.
+    """
+
+    def __init__(self, scene: Scene, width: int = 640, height: int = 480,
+                 config: KinectConfig | None = None, camera: str = HEAD_CAMERA) -> None:
+        for name, value in (("width", width), ("height", height)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value <= 0:
+                raise ValueError(f"Kinect {name} must be a positive integer, got {value!r}")
+        self.scene = scene
+        self.config = config or KinectConfig()
+        self.camera = camera
+        self.width, self.height = int(width), int(height)
+        self.K = camera_intrinsics(scene.model, camera, self.width, self.height)
+        self._camera_id = scene.model.camera(camera).id
+        self._renderer: PassRenderer | None = None
+        self.last_timing = {"render_s": 0.0, "model_s": 0.0}  # of the latest capture
+        codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
+        self._class_of_geom = np.array(codes + [NO_SURFACE], np.uint8)  # index −1: nothing
+        self._object_of_geom = np.append(scene.geom_object, -1).astype(np.int16)
+        thin = [o.definition.profile.hollow and (o.definition.profile.wall or 1.0)
+                <= self.config.thin_wall for o in scene.objects]
+        self._thin_object = np.array(thin + [False], bool)
+
+    def capture(self, data: mujoco.MjData, rng: np.random.Generator) -> KinectFrame:
+        """One frame of the scene as `data` has it (after mj_forward or mj_step)."""
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        if self._renderer is None:
+            self._renderer = PassRenderer(self.scene.model, self._camera_id, self.width,
+                                          self.height)
+        start = time.perf_counter()
+        passes = self._renderer.render(data)
+        rendered = time.perf_counter()
+        optical = self._class_of_geom[passes.geom_ids]
+        object_ids = self._object_of_geom[passes.geom_ids]
+        world_from_camera = camera_pose_optical(self.scene.model, data, self.camera)
+
+        rgb, depth = passes.rgb, passes.depth
+        if not self.config.ideal:
+            rows, cols = np.divmod(np.flatnonzero((optical == GLASS) | (optical == SPECULAR)),
+                                   self.width)
+            points, normals = surface_normals(passes.depth, self.K, rows, cols)
+            glass = optical[rows, cols] == GLASS
+            rgb = self._with_glass_reflections(rgb, rows[glass], cols[glass], points[glass],
+                                               normals[glass], data, world_from_camera)
+            inputs = SurfaceInputs(
+                depth=passes.depth, depth_behind_glass=passes.depth_behind_glass,
+                optical_class=optical, shiny_rows=rows, shiny_cols=cols,
+                shiny_cos=incidence_cosine(points, normals),
+                shiny_thin=self._thin_object[object_ids[rows, cols]] & glass,
+                fx=float(self.K[0, 0]), vga_scale=self.width / 640)
+            depth = apply_depth_model(inputs, self.config, rng)
+            if self.config.rgb_noise > 0:
+                rgb = self._with_sensor_noise(rgb, rng)
+
+        objects = tuple(ObjectInfo(name=o.name, kind=o.kind, optical_class=o.optical_class,
+                                   pose=self._body_pose(data, o.name))
+                        for o in self.scene.objects)
+        truth = GroundTruth(object_ids=object_ids, geom_ids=passes.geom_ids,
+                            optical_class=optical, ideal_depth=passes.depth,
+                            depth_behind_glass=passes.depth_behind_glass, objects=objects)
+        self.last_timing = {"render_s": rendered - start,
+                            "model_s": time.perf_counter() - rendered}
+        return KinectFrame(rgb=rgb, depth=depth, K=self.K.copy(),
+                           world_from_camera=world_from_camera, ground_truth=truth)
+
+    def _with_glass_reflections(self, rgb: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+                                points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,
+                                world_from_camera: np.ndarray) -> np.ndarray:
+        if len(rows) == 0:
+            return rgb
+        model = self.scene.model
+        active = np.flatnonzero(model.light_active)
+        rotation, origin = world_from_camera[:3, :3], world_from_camera[:3, 3]
+        lamps = ((data.light_xpos[active] - origin) @ rotation).astype(np.float32)
+        out = rgb.copy()
+        out[rows, cols] = glass_reflections(rgb[rows, cols], points, normals, lamps,
+                                            model.light_specular[active].astype(np.float32),
+                                            self.config)
+        return out
+
+    def _with_sensor_noise(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Additive noise, correlated over 2×2 pixels like a demosaiced Bayer sensor's."""
+        height, width = rgb.shape[:2]
+        noise = standard_normal(rng, ((height + 1) // 2, (width + 1) // 2, 3))
+        noise = np.rint(noise * np.float32(self.config.rgb_noise)).astype(np.int16)
+        brighter = cv2.resize(np.clip(noise, 0, 255).astype(np.uint8), (width, height),
+                              interpolation=cv2.INTER_NEAREST)
+        darker = cv2.resize(np.clip(-noise, 0, 255).astype(np.uint8), (width, height),
+                            interpolation=cv2.INTER_NEAREST)
+        return cv2.subtract(cv2.add(rgb, brighter), darker)
+
+    @staticmethod
+    def _body_pose(data: mujoco.MjData, body: str) -> np.ndarray:
+        pose = np.eye(4)
+        pose[:3, :3] = data.body(body).xmat.reshape(3, 3)
+        pose[:3, 3] = data.body(body).xpos
+        return pose
+
+    def close(self) -> None:
+        """Frees the renderer; the sensor can capture again afterwards (a new one is made)."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> "KinectSensor":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
