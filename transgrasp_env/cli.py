@@ -66,6 +66,49 @@ def _capture(args: argparse.Namespace) -> int:
     return 0
 
 
+def _detect(args: argparse.Namespace) -> int:
+    import json
+
+    import imageio.v3 as iio
+
+    from perception import read_rgbd
+    from perception.detection import detect
+    from perception.overlay import detection_to_json, overlay_picture
+
+    frame = read_rgbd(args.rgb, args.depth, args.intrinsics)
+    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method)
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = args.rgb.stem.removesuffix("_rgb")
+    overlay_path = args.out / f"{stem}_{args.method}_overlay.png"
+    json_path = args.out / f"{stem}_{args.method}_candidates.json"
+    iio.imwrite(overlay_path, overlay_picture(frame.rgb, detection))
+    json_path.write_text(json.dumps(detection_to_json(detection), indent=2) + "\n")
+    print(f"{args.method}: {len(detection.candidates)} transparent candidates, "
+          f"{len(detection.rejected)} rejected, {1e3 * detection.timings['total']:.0f} ms")
+    for reject, reason in detection.rejected:
+        x, y, w, h = reject.bbox
+        print(f"  rejected region at ({x}, {y}) {w}x{h}: {reason}")
+    print(f"wrote {overlay_path}, {json_path}")
+    return 0
+
+
+def _eval_detection(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp_env.experiments import DetectionEvalConfig, run_detection_eval
+    from transgrasp_env.experiments.detection_eval import markdown_table
+
+    config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                                 width=args.width, height=args.height,
+                                 methods=tuple(args.methods))
+    with tqdm(total=config.scenes, desc="detection eval", unit="scene") as bar:
+        summary = run_detection_eval(config, args.out, progress=bar.update)
+    print(markdown_table(summary))
+    print(f"wrote {args.out} and {args.out.with_suffix('.md')} "
+          f"(per-scene log {args.out.with_suffix('.scenes.jsonl')}: rerun to resume)")
+    return 0
+
+
 def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
@@ -90,6 +133,27 @@ def build_parser() -> argparse.ArgumentParser:
     capture.add_argument("--out", type=Path, default=Path("runs/frames"))
     capture.add_argument("--ideal", action="store_true", help="switch every sensor effect off")
     capture.set_defaults(run=_capture)
+
+    detect = commands.add_parser(
+        "detect", help="find transparent objects in one RGB-D frame (simulated or a real Kinect's)")
+    detect.add_argument("--rgb", type=Path, required=True, help="colour PNG")
+    detect.add_argument("--depth", type=Path, required=True,
+                        help="16-bit depth PNG in millimetres, 0 = no reading")
+    detect.add_argument("--intrinsics", type=Path, required=True, help='JSON with "K" (3x3)')
+    detect.add_argument("--method", default="thesis", choices=["thesis", "lysenkov"])
+    detect.add_argument("--out", type=Path, default=Path("runs/detect"))
+    detect.set_defaults(run=_detect)
+
+    evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
+    experiments = evaluate.add_subparsers(dest="experiment", required=True)
+    detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
+    detection.add_argument("--scenes", type=int, default=60)
+    detection.add_argument("--seed-start", type=int, default=1000)
+    detection.add_argument("--out", type=Path, default=Path("runs/eval/detection.json"))
+    detection.add_argument("--methods", nargs="+", default=["thesis", "lysenkov"])
+    detection.add_argument("--width", type=int, default=640)
+    detection.add_argument("--height", type=int, default=480)
+    detection.set_defaults(run=_eval_detection)
     return parser
 
 

@@ -1,6 +1,13 @@
 """Glassware and distractor objects: definition files, their meshes and collision pieces."""
 
-from .definition import OPTICAL_CLASSES, ObjectDefinition, Profile, load_definition, parse_definition
+from .definition import (
+    OPTICAL_CLASSES,
+    Grasp,
+    ObjectDefinition,
+    Profile,
+    load_definition,
+    parse_definition,
+)
 from .errors import ObjectDefinitionError
 from .geometry import (
     MassProperties,
@@ -16,6 +23,7 @@ from .library import THESIS_OBJECTS, list_objects, load_object
 __all__ = [
     "OPTICAL_CLASSES",
     "THESIS_OBJECTS",
+    "Grasp",
     "MassProperties",
     "ObjectDefinition",
     "ObjectDefinitionError",

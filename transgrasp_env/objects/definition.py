@@ -40,6 +40,20 @@ Meaning of the profile:
 - ``hollow = false`` is a closed solid body (a can, a closed bottle, a lidded jar): the
   physics treats it as full, ``density`` is then an effective density (mass / outer volume).
 
+Grasping (optional)::
+
+    break_force = 60.0     # N: squeezing harder than this breaks it (glass; default below)
+
+    [[grasps]]             # taught grasps in the object's frame, best first
+    name = "body"
+    height = 0.055         # m above the bottom where the finger pads close
+    opening = 0.088        # m the gripper opens before closing (default: width + 2 cm)
+
+Every grasp is a side grasp: the gripper comes in horizontally, fingers closing across
+the axis, from whichever direction around the axis is reachable and clear (the objects
+are solids of revolution). A file without grasps gets one at the highest height in the
+middle of the body where the object is narrow enough for the PR2 gripper.
+
 Unknown keys anywhere are rejected, so that a typo does not silently fall back to a default.
 """
 
@@ -70,8 +84,13 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 
 _TOP_KEYS = {
     "name", "description", "optical_class", "density", "rgba",
-    "specular", "shininess", "reflectance", "profile", "rest",
+    "specular", "shininess", "reflectance", "profile", "rest", "break_force", "grasps",
 }
+_GRASP_KEYS = {"name", "height", "opening"}
+GLASS_BREAK_FORCE = 60.0  # N: lab glassware squeezed between two rubber pads
+GRIPPER_MAX_OPENING = 0.09  # m, the PR2 gripper
+GRASP_MARGIN = 0.02  # m of opening beyond the object's width, where the gripper allows
+MIN_GRASP_MARGIN = 0.008  # m: less than this and the open fingers would brush the object
 _PROFILE_KEYS = {"points", "hollow", "wall", "cavity_from"}
 _REST_KEYS = {"support"}
 
@@ -110,6 +129,15 @@ class Profile:
 
 
 @dataclass(frozen=True)
+class Grasp:
+    """A taught side grasp in the object's frame: pads close `height` above the bottom."""
+
+    name: str
+    height: float
+    opening: float
+
+
+@dataclass(frozen=True)
 class ObjectDefinition:
     """One object as its definition file describes it (hashable: geometry caches by it)."""
 
@@ -123,6 +151,8 @@ class ObjectDefinition:
     shininess: float | None = None
     reflectance: float | None = None
     support: str = "upright"
+    break_force: float = float("inf")  # N
+    grasps: tuple[Grasp, ...] = ()
     source: str = field(default="", compare=False)
 
 
@@ -171,7 +201,15 @@ def parse_definition(data: dict[str, Any], source: str = "<dict>", origin: str =
     support = v.string(rest, "support", prefix="rest.") or "upright"
     if support not in SUPPORTS:
         v.fail("rest.support", f"must be one of {', '.join(SUPPORTS)} (got {support!r})")
+    break_force = v.number(data, "break_force")
+    if break_force is not None and break_force <= 0:
+        v.fail("break_force", f"must be > 0 N (got {break_force})")
+    if break_force is None:
+        break_force = GLASS_BREAK_FORCE if glass else float("inf")
+    grasps = _grasps(v, data.get("grasps"), profile)
     return ObjectDefinition(
+        break_force=break_force,
+        grasps=grasps,
         name=name,
         optical_class=optical,
         profile=profile,
@@ -220,6 +258,46 @@ def _profile(v: _Validator, table: Any) -> Profile:
             f"{inner[k, 0]:.4f} m); thin the wall or raise profile.cavity_from",
         )
     return profile
+
+
+def _grasps(v: _Validator, raw: Any, profile: Profile) -> tuple[Grasp, ...]:
+    if raw is None:
+        return (_default_grasp(v, profile),)
+    if not isinstance(raw, list) or not raw or not all(isinstance(g, dict) for g in raw):
+        v.fail("grasps", "expected one or more [[grasps]] tables")
+    grasps = []
+    for i, table in enumerate(raw):
+        prefix = f"grasps[{i}]."
+        v.no_unknown(table, _GRASP_KEYS, prefix)
+        height = v.number(table, "height", prefix=prefix, required=True)
+        if not 0 < height < profile.height:
+            v.fail(prefix + "height", f"must lie between 0 and the top z = {profile.height} m "
+                                      f"(got {height})")
+        width = 2 * _radius_at(profile, height)
+        opening = v.number(table, "opening", prefix=prefix)
+        opening = min(width + GRASP_MARGIN, GRIPPER_MAX_OPENING) if opening is None else opening
+        if not width + MIN_GRASP_MARGIN <= opening <= GRIPPER_MAX_OPENING + 1e-9:
+            v.fail(prefix + "opening", f"must exceed the object's width {width:.3f} m there by "
+                                       f"{MIN_GRASP_MARGIN} m and be at most "
+                                       f"{GRIPPER_MAX_OPENING} m (got {opening})")
+        grasps.append(Grasp(name=v.string(table, "name", prefix=prefix) or f"grasp_{i}",
+                            height=height, opening=opening))
+    return tuple(grasps)
+
+
+def _radius_at(profile: Profile, z: float) -> float:
+    return float(np.interp(z, profile.array()[:, 1], profile.array()[:, 0]))
+
+
+def _default_grasp(v: _Validator, profile: Profile) -> Grasp:
+    """The highest height in [25 %, 80 %] of the object where the gripper fits around it."""
+    for z in np.linspace(0.8, 0.25, 23) * profile.height:
+        width = 2 * _radius_at(profile, float(z))
+        if width + MIN_GRASP_MARGIN <= GRIPPER_MAX_OPENING:
+            return Grasp(name="default", height=float(z),
+                         opening=min(width + GRASP_MARGIN, GRIPPER_MAX_OPENING))
+    v.fail("grasps", "the object is too wide for the PR2 gripper everywhere between 25 % and "
+                     "80 % of its height; declare [[grasps]] or make it narrower")
 
 
 def _points(v: _Validator, raw: Any) -> tuple[tuple[float, float], ...]:

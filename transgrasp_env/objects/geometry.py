@@ -33,7 +33,7 @@ from .profile import offset_inwards, radius_at
 RENDER_SEGMENTS = 64  # facets around the axis of the render mesh
 HULL_SEGMENTS = 32  # facets around the axis of a solid collision piece
 WALL_SECTORS = 12  # convex sectors around a hollow collision band
-MIN_COLLISION_WALL = 0.003  # m
+MIN_COLLISION_WALL = 0.008  # m: thinner, a pad pressing in reaches the inner face and its contact normal flips
 SOLID_CAVITY_RADIUS = 0.015  # m: collision cavities narrower than this are filled
 BAND_TOLERANCE = 1e-3  # m: how far a collision piece may stick out beyond the profile
 MAX_WALL_EXCESS = 3e-3  # m: how much thicker than MIN_COLLISION_WALL a merged wall band may get

@@ -142,6 +142,16 @@ PARALLEL_LINK_NOTE = (
 )
 
 
+def urdf_joint_velocities() -> dict[str, float]:
+    """The URDF's joint velocity limits (rad/s or m/s) of every joint that has one."""
+    velocities = {}
+    for joint in ET.parse(pr2_urdf_path()).getroot().iter("joint"):
+        limit = joint.find("limit")
+        if limit is not None and "velocity" in limit.attrib:
+            velocities[joint.get("name")] = float(limit.get("velocity"))
+    return velocities
+
+
 def urdf_joint_ranges() -> dict[str, str]:
     """The URDF's joint limits, as written there (the importer rounds them to 6 digits)."""
     ranges = {}

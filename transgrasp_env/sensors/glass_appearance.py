@@ -14,7 +14,11 @@ import numpy as np
 
 from transgrasp_env.sensors.kinect_config import KinectConfig
 
-ROOM_REFLECTION = 170.0  # grey level of the room that glass mirrors at grazing incidence
+# What glass mirrors, by the elevation of the reflected ray: the bench and floor below,
+# the room's walls at the horizon, the lit ceiling (light panels, brighter than any
+# diffuse white) above. Grey levels; the ceiling's exceed 255 as real light panels do.
+ENVIRONMENT_ELEVATION = np.array([-1.0, -0.2, 0.2, 1.0], np.float32)
+ENVIRONMENT_RADIANCE = np.array([110.0, 150.0, 170.0, 500.0], np.float32)
 
 
 def fresnel_schlick(cos_theta: np.ndarray, index: float) -> np.ndarray:
@@ -24,19 +28,23 @@ def fresnel_schlick(cos_theta: np.ndarray, index: float) -> np.ndarray:
 
 
 def glass_reflections(rgb: np.ndarray, points: np.ndarray, normals: np.ndarray,
-                      lamp_positions: np.ndarray, lamp_specular: np.ndarray,
+                      lamp_positions: np.ndarray, lamp_specular: np.ndarray, up: np.ndarray,
                       config: KinectConfig) -> np.ndarray:
     """New colours (N, 3) uint8 of glass pixels whose rendered colours are `rgb` (N, 3).
 
     `points`, `normals` (N, 3) are camera-frame (optical); `lamp_positions` (L, 3) in the
-    same frame, `lamp_specular` (L, 3) the lamps' specular colours in [0, 1].
+    same frame, `lamp_specular` (L, 3) the lamps' specular colours in [0, 1]; `up` (3,) the
+    world's up direction in the camera frame.
     """
     colour = rgb.astype(np.float32)
     good = np.all(np.isfinite(normals), axis=1)
     p, n = points[good], normals[good]
     view = -p / np.sqrt(np.einsum("ij,ij->i", p, p))[:, None]
-    reflect = fresnel_schlick(np.einsum("ij,ij->i", n, view), config.glass_index)
-    added = np.repeat((reflect * ROOM_REFLECTION)[:, None], 3, axis=1)
+    cos_view = np.einsum("ij,ij->i", n, view)
+    reflect = fresnel_schlick(cos_view, config.glass_index)
+    mirrored = 2.0 * cos_view[:, None] * n - view  # the ray the camera sees by reflection
+    radiance = np.interp(mirrored @ up, ENVIRONMENT_ELEVATION, ENVIRONMENT_RADIANCE)
+    added = np.repeat((reflect * radiance)[:, None], 3, axis=1)
     # the lobe (n·h)^e is below 1e-3 of its peak outside n·h > LOBE_CUTOFF: skip those pixels
     cutoff = np.float32(1e-3 ** (1.0 / config.glass_highlight_exponent))
     for position, specular in zip(lamp_positions, lamp_specular):

@@ -104,7 +104,7 @@ class KinectSensor:
         out = rgb.copy()
         out[rows, cols] = glass_reflections(rgb[rows, cols], points, normals, lamps,
                                             model.light_specular[active].astype(np.float32),
-                                            self.config)
+                                            rotation[2].astype(np.float32), self.config)
         return out
 
     def _with_sensor_noise(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:

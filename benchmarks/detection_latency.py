@@ -1,0 +1,65 @@
+"""Per-stage latency of transparent-object detection on rendered 640×480 Kinect frames.
+
+Usage: python benchmarks/detection_latency.py [--frames N] [--repeats R]
+Prints a markdown table: median milliseconds per stage, per method, and the total against
+the 100 ms target for the thesis method (one core).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
+import transgrasp_env  # noqa: E402,F401  (before mujoco)
+import mujoco  # noqa: E402
+from perception import METHODS, detect  # noqa: E402
+from transgrasp_env import build_scene  # noqa: E402
+from transgrasp_env.sensors import KinectSensor  # noqa: E402
+
+TARGET_MS = 100.0
+STAGES = ("candidates", "highlights", "plane", "grabcut", "classification", "total")
+
+
+def render(seed: int):
+    scene = build_scene(seed, distractors=["black_mug", "steel_can", "black_bottle"],
+                        distance_range=(0.45, 1.2))
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, 640, 480) as kinect:
+        return kinect.capture(data, np.random.default_rng(seed))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    cv2.setNumThreads(1)  # one core
+    frames = [render(seed) for seed in range(args.frames)]
+    rows = []
+    for method in METHODS:
+        timings: dict[str, list[float]] = {stage: [] for stage in STAGES}
+        for frame in frames:
+            for _ in range(args.repeats):
+                result = detect(frame.rgb, frame.depth, frame.K, method)
+                for stage in STAGES:
+                    if stage in result.timings:
+                        timings[stage].append(result.timings[stage] * 1000.0)
+        rows.append((method, {s: float(np.median(v)) for s, v in timings.items() if v}))
+    print(f"Detection latency, 640×480, {args.frames} frames × {args.repeats}, one core "
+          "(median ms)\n")
+    print("| method | " + " | ".join(STAGES) + f" | vs {TARGET_MS:.0f} ms |")
+    print("| --- " * (len(STAGES) + 2) + "|")
+    for method, medians in rows:
+        cells = [f"{medians[s]:.1f}" if s in medians else "—" for s in STAGES]
+        verdict = "ok" if medians["total"] <= TARGET_MS else "over"
+        print(f"| {method} | " + " | ".join(cells) + f" | {verdict} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,6 @@
+"""Transparent-object detection from an RGB-D frame (thesis §3.1 and Lysenkov's baseline)."""
+
+from perception.detection.config import DetectionConfig
+from perception.detection.detector import METHODS, Candidate, Detection, detect
+
+__all__ = ["METHODS", "Candidate", "Detection", "DetectionConfig", "detect"]

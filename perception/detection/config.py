@@ -1,0 +1,89 @@
+"""Every threshold of transparent-object detection, in one frozen object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class DetectionConfig:
+    """Thresholds of both detection methods; defaults follow the thesis (§3.1) and its code.
+
+    Where the thesis text and its code differ, the code's value is used:
+
+    - Small components: the code drops contours under 50 points, the baseline (Lysenkov)
+      areas under 40 px; both are kept (`min_contour_points`, `baseline_min_area`).
+    - Highlight threshold: the text says "where the slope of the residual curve increases
+      significantly"; the code scans down from 254 and stops at the first residual jump
+      above 500 (`highlight_residual_jump`). Perimeter = number of boundary pixels of
+      (grey > k), as the code counts Canny edge pixels of the thresholded image; here it is
+      computed exactly for all k at once from two histograms (see `highlights.py`).
+    - Transparency score: the text averages two terms (colour similarity, SD value) and calls
+      a candidate transparent *under* 0.6; the code averages three flipped terms (CS, SD, HL)
+      and keeps it *above* 0.6. The code's version is used (`transparency_threshold`).
+    - GrabCut seed (thesis code): 2 iterations, bounding box probable foreground, the
+      region definite foreground. Baseline: eroded mask (6 it.) definite FG, mask probable
+      FG, dilated mask (12 it.) probable BG, 20 px margin.
+
+    Changes against the thesis recipe (and why) are marked "CHANGED" on their field:
+
+    - `local_highlight_contrast`: in the simulated frames ~17 % of glass objects have no
+      pixel the global curve threshold calls a highlight (their lamp glint does not
+      saturate), so HL is also 1 when the region's 5 brightest pixels outshine the median of
+      the surrounding ring by 20 grey levels. Dark (absorber) regions never do.
+    - `highlight_min_threshold`: the curve scan stops at 200 so that a flat-topped curve
+      never makes the table itself a highlight.
+    - `grabcut_max_pixels`: crops above 5000 px are cut at reduced resolution (speed; same
+      recall and precision on the tuning scenes), the definite seeds kept at full resolution.
+    - `min_area`: holes under 150 px are dropped before GrabCut (speed; glass of interest
+      covers >= 200 px).
+    - `fill_holes`: stray valid readings inside a glass hole are filled in.
+    """
+
+    # --- candidates: invalid depth -> morphology -> connected components -------------
+    opening_iterations: int = 1  # 3x3 opening: removes isolated dropout speckle
+    closing_iterations: int = 2  # 3x3 closing: joins a glass hole broken by stray readings
+    fill_holes: bool = True  # valid islands inside a glass hole belong to the glass
+    min_contour_points: int = 50  # thesis code: contours under 50 points are dropped
+    baseline_min_area: int = 40  # Lysenkov: components under 40 px are dropped
+    min_area: int = 150  # CHANGED: also drop areas under 150 px (objects of interest >= 200 px)
+
+    # --- highlights --------------------------------------------------------------------
+    highlight_residual_jump: float = 500.0  # thesis code: residual jump > 500
+    highlight_min_threshold: int = 200  # CHANGED: a highlight is never darker than this
+    local_highlight_contrast: float = 20.0  # CHANGED: or brightest px >= ring median + 20
+    local_highlight_pixels: int = 5  # how many brightest pixels that takes (their mean)
+    highlight_dilation: int = 3  # px: highlights on a glass rim lie just outside the hole
+
+    # --- GrabCut -------------------------------------------------------------------------
+    grabcut_iterations: int = 2  # thesis code
+    grabcut_margin: int = 20  # px around the region's box (crop, not full frame)
+    grabcut_max_pixels: int = 5000  # CHANGED (speed): larger crops are cut at lower resolution
+    thesis_seeding: str = "thesis"  # GrabCut seed of the thesis method: "thesis" or "lysenkov"
+    baseline_erosion_iterations: int = 6
+    baseline_dilation_iterations: int = 12
+
+    # --- transparency score ------------------------------------------------------------
+    hue_bins: int = 36
+    sd_cap: float = 20.0  # s capped at 20; SD = (cap - s) / cap
+    sd_window_fraction: float = 0.001  # window side ~ sqrt(0.001 * area), odd, >= 3
+    transparency_threshold: float = 0.6  # keep if score > 0.6
+
+    # --- table plane (Lysenkov baseline) ---------------------------------------------
+    plane_ransac_iterations: int = 200
+    plane_inlier_distance: float = 0.01  # m
+    plane_sample_points: int = 5000  # valid pixels sampled for RANSAC
+    plane_seed: int = 0  # RANSAC's generator seed: same frame, same plane
+
+    def __post_init__(self) -> None:
+        for name in ("opening_iterations", "closing_iterations", "min_contour_points",
+                     "baseline_min_area", "min_area", "highlight_dilation",
+                     "baseline_erosion_iterations", "baseline_dilation_iterations"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"DetectionConfig.{name} must be >= 0, got {getattr(self, name)}")
+        for name in ("grabcut_iterations", "hue_bins", "plane_ransac_iterations",
+                     "plane_sample_points"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"DetectionConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if not 0 <= self.highlight_min_threshold <= 254:
+            raise ValueError("DetectionConfig.highlight_min_threshold must be in 0..254")

@@ -1,0 +1,163 @@
+"""Transparent-object detection on one RGB-D frame: the thesis's method and Lysenkov's.
+
+thesis   : depth holes -> keep those holding a highlight -> GrabCut (box probable FG,
+           region definite FG) -> transparency score (CS, SD, HL) > threshold.
+lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
+           GrabCut (eroded / region / dilated seed); every survivor is accepted.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from perception.detection.candidates import DepthHole, depth_holes
+from perception.detection.config import DetectionConfig
+from perception.detection.grabcut import grabcut_region
+from perception.detection.highlights import highlight_mask
+from perception.detection.table_plane import fit_table_plane
+from perception.detection.transparency import (holds_highlight, local_highlight,
+                                               transparency_scores)
+from perception.rgbd_io import check_rgbd
+
+METHODS = ("thesis", "lysenkov")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One silhouette: full-frame mask, its box (x, y, w, h), outer contour, what decided it."""
+
+    mask: np.ndarray = field(repr=False)
+    bbox: tuple[int, int, int, int]
+    contour: np.ndarray = field(repr=False)  # (N, 2) int32 x, y
+    scores: dict[str, float]
+
+    @property
+    def area(self) -> int:
+        return int(np.count_nonzero(self.mask))
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Accepted candidates, rejected ones with the reason, and seconds per stage."""
+
+    candidates: tuple[Candidate, ...]
+    rejected: tuple[tuple[Candidate, str], ...]
+    timings: dict[str, float]
+
+
+def make_candidate(mask: np.ndarray, scores: dict[str, float]) -> Candidate:
+    """A Candidate from a full-frame bool mask: box and largest outer contour computed here."""
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return Candidate(mask=mask, bbox=(0, 0, 0, 0), contour=np.zeros((0, 2), np.int32),
+                         scores=dict(scores, area=0.0))
+    x0, y0 = int(xs.min()), int(ys.min())
+    w, h = int(xs.max()) - x0 + 1, int(ys.max()) - y0 + 1
+    crop = mask[y0:y0 + h, x0:x0 + w].astype(np.uint8)
+    contours, _ = cv2.findContours(crop, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE,
+                                   offset=(x0, y0))
+    contour = max(contours, key=len).reshape(-1, 2).astype(np.int32)
+    return Candidate(mask=mask, bbox=(x0, y0, w, h), contour=contour,
+                     scores=dict(scores, area=float(len(xs))))
+
+
+def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
+    return make_candidate(hole.mask, scores)
+
+
+def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, config: DetectionConfig,
+                   timings: dict[str, float]) -> Detection:
+    clock = time.perf_counter()
+    holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
+    timings["candidates"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+    highlights, threshold = highlight_mask(grey, config)
+    rejected: list[tuple[Candidate, str]] = []
+    lit: list[DepthHole] = []
+    for hole in holes:
+        if (holds_highlight(highlights, hole.mask, config)
+                or local_highlight(grey, hole.mask, config)):
+            lit.append(hole)
+        else:
+            rejected.append((_hole_candidate(hole, highlight=0.0,
+                                             highlight_threshold=float(threshold)),
+                             "no highlight"))
+    timings["highlights"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config) for hole in lit]
+    timings["grabcut"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    accepted: list[Candidate] = []
+    for hole, cut in zip(lit, cuts):
+        if not cut.any():
+            rejected.append((_hole_candidate(hole), "empty after GrabCut"))
+            continue
+        scores = transparency_scores(grey, hsv, highlights, cut, config)
+        scores["highlight_threshold"] = float(threshold)
+        candidate = make_candidate(cut, scores)
+        score = scores["transparency"]
+        if score > config.transparency_threshold:
+            accepted.append(candidate)
+        else:
+            rejected.append((candidate, f"score {score:.2f} <= {config.transparency_threshold}"))
+    timings["classification"] = time.perf_counter() - clock
+    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+
+
+def _detect_lysenkov(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
+                     config: DetectionConfig, timings: dict[str, float]) -> Detection:
+    clock = time.perf_counter()
+    holes = depth_holes(depth, config, config.baseline_min_area)
+    timings["candidates"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    plane = fit_table_plane(depth, K, config) if holes else None
+    rejected: list[tuple[Candidate, str]] = []
+    on_table: list[DepthHole] = []
+    for hole in holes:
+        ys, xs = np.nonzero(hole.mask)
+        if plane is not None and plane.contains_pixel(float(xs.mean()), float(ys.mean()), K):
+            on_table.append(hole)
+        else:
+            rejected.append((_hole_candidate(hole), "off the table"))
+    timings["plane"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    accepted: list[Candidate] = []
+    for hole in on_table:
+        cut = grabcut_region(rgb, hole.mask, hole.bbox, "lysenkov", config)
+        if cut.any():
+            accepted.append(make_candidate(cut, {}))
+        else:
+            rejected.append((_hole_candidate(hole), "empty after GrabCut"))
+    timings["grabcut"] = time.perf_counter() - clock
+    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+
+
+def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "thesis",
+           config: DetectionConfig | None = None) -> Detection:
+    """Transparent objects in one RGB-D frame by `method` ("thesis" or "lysenkov")."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if config is not None and not isinstance(config, DetectionConfig):
+        raise TypeError(f"config must be a DetectionConfig, got {type(config).__name__}")
+    check_rgbd(rgb, depth, K)
+    config = config or DetectionConfig()
+    K = np.asarray(K, dtype=np.float64)
+    start = time.perf_counter()
+    timings: dict[str, float] = {}
+    if method == "thesis":
+        result = _detect_thesis(rgb, depth, config, timings)
+    else:
+        result = _detect_lysenkov(rgb, depth, K, config, timings)
+    timings["total"] = time.perf_counter() - start
+    return result

@@ -1,0 +1,199 @@
+"""Transparent-object detection: each stage on small synthetic arrays, one rendered scene."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from perception import (METHODS, Detection, DetectionConfig, detect, detection_to_json,
+                        overlay_picture)
+from perception.detection.candidates import depth_holes
+from perception.detection.grabcut import grabcut_region
+from perception.detection.highlights import highlight_mask, perimeter_curve
+from perception.detection.table_plane import fit_table_plane
+from perception.detection.transparency import transparency_scores
+
+CONFIG = DetectionConfig()
+K = np.array([[525.0, 0, 160], [0, 525.0, 120], [0, 0, 1]])
+
+
+def textured_background(h: int = 240, w: int = 320, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    base = np.full((h, w, 3), (200, 190, 185), np.float64)
+    return np.clip(base + rng.normal(0, 3, (h, w, 1)), 0, 255).astype(np.uint8)
+
+
+def disc(h: int, w: int, cx: int, cy: int, r: int) -> np.ndarray:
+    yy, xx = np.mgrid[:h, :w]
+    return (xx - cx) ** 2 + (yy - cy) ** 2 <= r * r
+
+
+# --- highlights -------------------------------------------------------------------------
+
+def test_perimeter_curve_counts_boundary_pixels():
+    grey = np.zeros((50, 50), np.uint8)
+    grey[10:20, 10:20] = 200
+    curve = perimeter_curve(grey)
+    assert curve[0] == 36 and curve[199] == 36 and curve[200] == 0
+
+
+def test_bright_spot_is_found_and_flat_image_has_none():
+    grey = cv2.cvtColor(textured_background(), cv2.COLOR_RGB2GRAY)
+    spot = disc(*grey.shape, 100, 80, 4)
+    lit = grey.copy()
+    lit[spot] = 255
+    mask, threshold = highlight_mask(lit, CONFIG)
+    assert threshold < 255 and mask[spot].all() and mask[~spot].mean() < 0.001
+    flat = np.full((240, 320), 180, np.uint8)
+    mask, threshold = highlight_mask(flat, CONFIG)
+    assert threshold == 255 and not mask.any()
+
+
+# --- candidates -------------------------------------------------------------------------
+
+def test_nan_blob_is_one_candidate_and_tiny_blobs_are_dropped():
+    depth = np.full((240, 320), 1.0, np.float32)
+    blob = disc(240, 320, 150, 120, 20)
+    depth[blob] = np.nan
+    depth[10, 10] = np.nan
+    depth[200:203, 30:33] = np.nan
+    holes = depth_holes(depth, CONFIG, CONFIG.min_area, CONFIG.min_contour_points)
+    assert len(holes) == 1
+    assert abs(holes[0].area - blob.sum()) <= 0.05 * blob.sum()
+
+
+# --- transparency score -----------------------------------------------------------------
+
+def test_glass_like_region_scores_high_and_opaque_like_region_low():
+    rgb = textured_background()
+    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    region = disc(240, 320, 100, 120, 25)
+    glass = rgb.copy()
+    glass[region] = np.clip(glass[region].astype(int) + 4, 0, 255).astype(np.uint8)
+    spot = disc(240, 320, 95, 110, 2)
+    glass[spot] = 255
+    g_grey = cv2.cvtColor(glass, cv2.COLOR_RGB2GRAY)
+    highlights, _ = highlight_mask(g_grey, CONFIG)
+    scores = transparency_scores(g_grey, cv2.cvtColor(glass, cv2.COLOR_RGB2HSV), highlights,
+                                 region, CONFIG)
+    assert scores["transparency"] > CONFIG.transparency_threshold
+    opaque = rgb.copy()
+    opaque[region] = (20, 30, 90)
+    o_grey = cv2.cvtColor(opaque, cv2.COLOR_RGB2GRAY)
+    highlights, _ = highlight_mask(o_grey, CONFIG)
+    scores = transparency_scores(o_grey, cv2.cvtColor(opaque, cv2.COLOR_RGB2HSV), highlights,
+                                 region, CONFIG)
+    assert scores["highlight"] == 0.0
+    assert scores["transparency"] <= CONFIG.transparency_threshold
+    del grey, hsv
+
+
+# --- table plane ------------------------------------------------------------------------
+
+def test_tilted_plane_normal_within_two_degrees():
+    h, w = 240, 320
+    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
+    offset = 0.8
+    vv, uu = np.mgrid[:h, :w]
+    rays = np.stack([(uu - K[0, 2]) / K[0, 0], (vv - K[1, 2]) / K[1, 1], np.ones((h, w))], -1)
+    t = -offset / (rays @ normal)
+    depth = (t * rays[..., 2]).astype(np.float32)
+    depth += np.random.default_rng(0).normal(0, 0.003, depth.shape).astype(np.float32)
+    depth[(t <= 0) | (depth > 5)] = np.nan
+    plane = fit_table_plane(depth, K, CONFIG)
+    assert plane is not None
+    angle = np.degrees(np.arccos(min(1.0, abs(float(plane.normal @ normal)))))
+    assert angle < 2.0
+
+
+# --- GrabCut ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("seeding", ["thesis", "lysenkov"])
+def test_grabcut_recovers_a_disc(seeding):
+    rgb = textured_background()
+    truth = disc(240, 320, 160, 120, 30)
+    rgb[truth] = (60, 120, 200)
+    seed = disc(240, 320, 160, 120, 24)
+    ys, xs = np.nonzero(seed)
+    bbox = (int(xs.min()), int(ys.min()), int(np.ptp(xs)) + 1, int(np.ptp(ys)) + 1)
+    cut = grabcut_region(rgb, seed, bbox, seeding, CONFIG)
+    iou = (cut & truth).sum() / (cut | truth).sum()
+    # the thesis seed cannot grow past the seed's box (outside it is definite background)
+    assert iou > (0.75 if seeding == "thesis" else 0.8)
+
+
+# --- errors and empty inputs ------------------------------------------------------------
+
+def test_bad_inputs_name_the_field():
+    rgb = textured_background()
+    depth = np.ones((240, 320), np.float32)
+    with pytest.raises(TypeError, match="rgb"):
+        detect(rgb.astype(np.float32), depth, K)
+    with pytest.raises(TypeError, match="depth"):
+        detect(rgb, depth.astype(np.uint16), K)
+    with pytest.raises(ValueError, match="depth"):
+        detect(rgb, depth[:100], K)
+    with pytest.raises(ValueError, match="K"):
+        detect(rgb, depth, np.eye(2))
+    with pytest.raises(ValueError, match="lysenkov"):
+        detect(rgb, depth, K, method="magic")
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("fill", [1.0, np.nan])
+def test_all_valid_or_all_missing_depth_gives_empty_detection(method, fill):
+    rgb = textured_background()
+    depth = np.full((240, 320), fill, np.float32)
+    result = detect(rgb, depth, K, method)
+    assert isinstance(result, Detection)
+    assert result.candidates == () and result.rejected == ()
+    assert "total" in result.timings
+
+
+def test_overlay_and_json_of_a_synthetic_detection():
+    rgb = textured_background()
+    depth = np.full((240, 320), 1.0, np.float32)
+    region = disc(240, 320, 160, 120, 25)
+    depth[region] = np.nan
+    rgb[disc(240, 320, 155, 112, 2)] = 255
+    result = detect(rgb, depth, K)
+    picture = overlay_picture(rgb, result)
+    assert picture.shape == rgb.shape and picture.dtype == np.uint8
+    blob = detection_to_json(result)
+    json.dumps(blob)
+    assert len(blob["candidates"]) + len(blob["rejected"]) == 1
+
+
+# --- one rendered scene -----------------------------------------------------------------
+
+def test_rendered_scene_finds_glass_and_no_dark_object():
+    import transgrasp_env  # noqa: F401  (before mujoco)
+    import mujoco
+    from transgrasp_env import build_scene
+    from transgrasp_env.sensors import KinectSensor
+
+    seed = 3
+    scene = build_scene(seed, distractors=["black_mug", "steel_can", "black_bottle"],
+                        distance_range=(0.45, 1.2))
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, 640, 480) as kinect:
+        frame = kinect.capture(data, np.random.default_rng(seed))
+    truth = frame.ground_truth
+    result = detect(frame.rgb, frame.depth, frame.K, "thesis")
+    glass = [i for i, o in enumerate(truth.objects)
+             if o.optical_class == "glass" and (truth.object_ids == i).sum() >= 200]
+    matched = set()
+    for candidate in result.candidates:
+        for i, obj in enumerate(truth.objects):
+            mask = truth.object_ids == i
+            iou = (mask & candidate.mask).sum() / (mask | candidate.mask).sum()
+            if iou >= 0.5:
+                assert obj.optical_class != "absorber", f"accepted the dark {obj.name}"
+                if obj.optical_class == "glass":
+                    matched.add(i)
+    assert len(matched) >= (len(glass) + 1) // 2

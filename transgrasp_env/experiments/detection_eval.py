@@ -1,0 +1,217 @@
+"""Thesis §6.2.1 / Table 6.1: recall and precision of transparent-candidate detection.
+
+Seeded scenes hold the thesis's five glass objects and opaque objects that also leave
+holes in Kinect depth — dark matte ones (no highlights) and shiny metal ones (with
+highlights) — at a spread of distances and lightings. Every method runs on the same
+frames. A candidate is correct when its mask overlaps one glass object with IoU ≥ 0.5
+(one candidate per object); recall = glass objects retrieved / glass objects in view,
+precision = correct candidates / all candidates, as the thesis defines them.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from perception.detection import METHODS, detect
+from transgrasp_env.errors import SceneError
+from transgrasp_env.experiments.results_log import ResultsLog
+from transgrasp_env.objects import THESIS_OBJECTS, list_objects
+from transgrasp_env.scene import build_scene
+from transgrasp_env.sensors import KinectFrame, KinectSensor
+
+DISTANCE_BANDS = ((0.45, 0.7), (0.6, 0.9), (0.8, 1.2))  # m, cycled through by seed
+THESIS_TABLE_6_1 = {"lysenkov": {"recall": 0.8611, "precision": 0.3824},
+                    "thesis": {"recall": 0.8611, "precision": 0.9393}}
+
+
+@dataclass(frozen=True)
+class DetectionEvalConfig:
+    """What the experiment runs on."""
+
+    scenes: int = 60
+    seed_start: int = 1000
+    methods: tuple[str, ...] = METHODS
+    width: int = 640
+    height: int = 480
+    iou_threshold: float = 0.5
+    min_visible_px: int = 200  # at 640×480; glass objects smaller than this are not counted
+    dark_distractors: int = 2
+    shiny_distractors: int = 2
+
+    def __post_init__(self) -> None:
+        if self.scenes < 1:
+            raise ValueError(f"scenes must be at least 1, got {self.scenes}")
+        if self.seed_start < 0:
+            raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
+        unknown = set(self.methods) - set(METHODS)
+        if unknown or not self.methods:
+            raise ValueError(f"methods must be among {METHODS}, got {self.methods}")
+        if not 0 < self.iou_threshold <= 1:
+            raise ValueError(f"iou_threshold must be in (0, 1], got {self.iou_threshold}")
+
+
+@dataclass
+class MethodCounts:
+    """The counts behind one method's recall and precision."""
+
+    candidates: int = 0
+    correct: int = 0
+    glass_in_view: int = 0
+    glass_retrieved: int = 0
+    on_opaque_objects: int = 0
+    elsewhere: int = 0
+    seconds: float = 0.0
+
+    def add(self, other: dict) -> None:
+        for key, value in other.items():
+            setattr(self, key, getattr(self, key) + value)
+
+    def summary(self, scenes: int) -> dict:
+        recall = self.glass_retrieved / self.glass_in_view if self.glass_in_view else float("nan")
+        precision = self.correct / self.candidates if self.candidates else float("nan")
+        return {"recall": recall, "precision": precision, **asdict(self),
+                "ms_per_frame": 1e3 * self.seconds / max(scenes, 1)}
+
+
+def match_candidates(masks: Sequence[np.ndarray], object_ids: np.ndarray,
+                     glass_objects: Sequence[int], opaque_objects: Sequence[int],
+                     iou_threshold: float) -> dict:
+    """Counts for one frame: greedy one-to-one matching of candidate masks to glass objects."""
+    glass_masks = {g: object_ids == g for g in glass_objects}
+    pairs = []
+    for c, mask in enumerate(masks):
+        for g, truth in glass_masks.items():
+            union = np.count_nonzero(mask | truth)
+            if union:
+                iou = np.count_nonzero(mask & truth) / union
+                if iou >= iou_threshold:
+                    pairs.append((iou, c, g))
+    matched_candidates, matched_objects = set(), set()
+    for _, c, g in sorted(pairs, reverse=True):
+        if c not in matched_candidates and g not in matched_objects:
+            matched_candidates.add(c)
+            matched_objects.add(g)
+    on_opaque = 0
+    for c, mask in enumerate(masks):
+        if c in matched_candidates:
+            continue
+        owners = object_ids[mask]
+        owners = owners[owners >= 0]
+        if owners.size and np.isin(np.bincount(owners).argmax(), opaque_objects):
+            on_opaque += 1
+    return {"candidates": len(masks), "correct": len(matched_candidates),
+            "glass_in_view": len(glass_masks), "glass_retrieved": len(matched_objects),
+            "on_opaque_objects": on_opaque,
+            "elsewhere": len(masks) - len(matched_candidates) - on_opaque}
+
+
+def _scene_for(seed: int, config: DetectionEvalConfig):
+    rng = np.random.default_rng([seed, 61])  # distractor choice: its own stream of the seed
+    dark = list(rng.choice(list_objects("absorber"), config.dark_distractors, replace=False))
+    shiny = list(rng.choice(list_objects("specular"), config.shiny_distractors, replace=False))
+    band = DISTANCE_BANDS[seed % len(DISTANCE_BANDS)]
+    return build_scene(seed, objects=THESIS_OBJECTS, distractors=dark + shiny,
+                       distance_range=band), band
+
+
+def _frame_for(seed: int, config: DetectionEvalConfig) -> tuple[KinectFrame, tuple]:
+    scene, band = _scene_for(seed, config)
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, config.width, config.height) as kinect:
+        return kinect.capture(data, np.random.default_rng(seed)), band
+
+
+def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
+    """One scene: its frame, every method's candidates, and the counts behind the metrics.
+
+    A seed whose objects cannot all be placed is recorded as skipped, with the reason.
+    """
+    try:
+        frame, band = _frame_for(seed, config)
+    except SceneError as exc:
+        return {"seed": seed, "skipped": str(exc), "methods": {m: {} for m in config.methods}}
+    truth = frame.ground_truth
+    pixels = np.bincount(truth.object_ids[truth.object_ids >= 0].ravel(),
+                         minlength=len(truth.objects))
+    min_px = config.min_visible_px * config.width * config.height / (640 * 480)
+    glass = [i for i, o in enumerate(truth.objects)
+             if o.optical_class == "glass" and pixels[i] >= min_px]
+    opaque = [i for i, o in enumerate(truth.objects) if o.optical_class != "glass"]
+    record = {"seed": seed, "distance_range": list(band),
+              "objects": [o.name for o in truth.objects],
+              "hole_fraction": float(np.isnan(frame.depth).mean()), "methods": {}}
+    for method in config.methods:
+        start = time.perf_counter()
+        detection = detect(frame.rgb, frame.depth, frame.K, method=method)
+        counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
+                                  glass, opaque, config.iou_threshold)
+        counts["seconds"] = time.perf_counter() - start
+        record["methods"][method] = counts
+    return record
+
+
+def summarise(records: Sequence[dict], config: DetectionEvalConfig) -> dict:
+    """The experiment's result: per method recall, precision and their counts; the seeds."""
+    totals = {m: MethodCounts() for m in config.methods}
+    by_band: dict[str, dict[str, MethodCounts]] = {}
+    skipped = [r["seed"] for r in records if "skipped" in r]
+    records = [r for r in records if "skipped" not in r]
+    for record in records:
+        band = "{:.2f}-{:.2f} m".format(*record["distance_range"])
+        for method in config.methods:
+            totals[method].add(record["methods"][method])
+            by_band.setdefault(band, {m: MethodCounts() for m in config.methods})[method].add(
+                record["methods"][method])
+    return {
+        "experiment": "thesis §6.2.1, Table 6.1: transparent-candidate detection",
+        "methods": {m: totals[m].summary(len(records)) for m in config.methods},
+        "by_distance": {band: {m: c.summary(len(records)) for m, c in counts.items()}
+                        for band, counts in sorted(by_band.items())},
+        "thesis_table_6_1": THESIS_TABLE_6_1,
+        "scenes": len(records),
+        "seeds": sorted(r["seed"] for r in records),
+        "skipped_seeds": skipped,
+        "config": asdict(config),
+    }
+
+
+def markdown_table(summary: dict) -> str:
+    """Table 6.1's shape, with the thesis's figures beside ours."""
+    names = {"lysenkov": "Lysenkov et al. (baseline, [6])", "thesis": "thesis method (GrabCut-based)"}
+    lines = ["| method | recall | precision | candidates | thesis recall | thesis precision |",
+             "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    for method, result in summary["methods"].items():
+        paper = THESIS_TABLE_6_1[method]
+        lines.append(f"| {names[method]} | {result['recall']:.2%} | {result['precision']:.2%} | "
+                     f"{result['candidates']} | {paper['recall']:.2%} | {paper['precision']:.2%} |")
+    return (f"Transparent-candidate detection on {summary['scenes']} seeded scenes "
+            f"(seeds {summary['seeds'][0]}–{summary['seeds'][-1]}):\n\n" + "\n".join(lines) + "\n")
+
+
+def run_detection_eval(config: DetectionEvalConfig, out: Path,
+                       progress: Callable[[int], object] | None = None) -> dict:
+    """Runs (or resumes) the experiment; writes `out` (JSON) and `out` with .md beside it."""
+    out = Path(out)
+    log = ResultsLog(out.with_suffix(".scenes.jsonl"))
+    done = log.load()
+    seeds = range(config.seed_start, config.seed_start + config.scenes)
+    for seed in seeds:
+        if seed not in done or set(done[seed]["methods"]) < set(config.methods):
+            done[seed] = evaluate_scene(seed, config)
+            log.append(done[seed])
+        if progress is not None:
+            progress(1)
+    summary = summarise([done[s] for s in seeds], config)
+    temporary = out.with_suffix(".json.tmp")
+    temporary.write_text(json.dumps(summary, indent=2) + "\n")
+    temporary.replace(out)  # never a half-written results file
+    out.with_suffix(".md").write_text(markdown_table(summary))
+    return summary
