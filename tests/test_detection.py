@@ -14,7 +14,8 @@ from perception.detection.candidates import depth_holes
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask, perimeter_curve
 from perception.detection.table_plane import fit_table_plane
-from perception.detection.transparency import transparency_scores
+from perception.detection.transparency import (darkening, see_through_fraction,
+                                               transparency_scores)
 
 CONFIG = DetectionConfig()
 K = np.array([[525.0, 0, 160], [0, 525.0, 120], [0, 0, 1]])
@@ -108,6 +109,62 @@ def test_tilted_plane_normal_within_two_degrees():
     assert plane is not None
     angle = np.degrees(np.arccos(min(1.0, abs(float(plane.normal @ normal)))))
     assert angle < 2.0
+
+
+# --- see-through evidence (ADDED) -------------------------------------------------------
+
+def _plane_depth(h: int = 240, w: int = 320) -> tuple[np.ndarray, np.ndarray, float]:
+    """Depth of a table plane tilted 35 deg, its normal (towards the camera) and offset."""
+    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
+    offset = 0.8
+    vv, uu = np.mgrid[:h, :w]
+    rays = np.stack([(uu - K[0, 2]) / K[0, 0], (vv - K[1, 2]) / K[1, 1], np.ones((h, w))], -1)
+    depth = (-offset / (rays @ normal) * rays[..., 2]).astype(np.float32)
+    return depth, -normal, -offset
+
+
+def test_see_through_counts_readings_on_the_plane():
+    depth, normal, offset = _plane_depth()
+    mask = disc(240, 320, 160, 120, 20)
+    islands = mask & (np.indices(mask.shape).sum(0) % 7 == 0)
+    glass = np.where(islands, depth, np.nan).astype(np.float32)
+    fraction, count = see_through_fraction(glass, K, normal, offset, mask, CONFIG)
+    assert count == islands.sum() and fraction == 1.0
+    steel = np.where(islands, depth - 0.08, np.nan).astype(np.float32)  # 8 cm nearer
+    assert see_through_fraction(steel, K, normal, offset, mask, CONFIG)[0] == 0.0
+    few = np.full_like(depth, np.nan)  # no readings: no evidence
+    assert see_through_fraction(few, K, normal, offset, mask, CONFIG) == (0.0, 0)
+
+
+def test_darkening_is_large_for_a_black_region_only():
+    grey = np.full((100, 100), 180, np.uint8)
+    mask = disc(100, 100, 50, 50, 15)
+    assert abs(darkening(grey, mask)) < 1e-6
+    grey[mask] = 30
+    assert darkening(grey, mask) > CONFIG.max_darkening
+
+
+@pytest.mark.parametrize("above_table, accepted", [(0.0, 1), (0.08, 0)])
+def test_hole_is_accepted_only_when_its_readings_lie_on_the_table(above_table, accepted):
+    depth, normal, _ = _plane_depth()
+    rgb = textured_background()
+    region = disc(240, 320, 160, 120, 25)
+    rgb[disc(240, 320, 155, 112, 2)] = 255  # a glint
+    islands = region & (np.indices(region.shape).sum(0) % 9 == 0)
+    observed = depth.copy()
+    observed[region] = np.nan
+    observed[islands] = depth[islands] - above_table
+    result = detect(rgb, observed, K)
+    assert len(result.candidates) == accepted
+    scores = (result.candidates or [c for c, _ in result.rejected])[0].scores
+    assert "see_through" in scores and "darkening" in scores
+
+
+def test_see_through_config_is_validated():
+    with pytest.raises(ValueError, match="min_see_through"):
+        DetectionConfig(min_see_through=1.5)
+    with pytest.raises(ValueError, match="thesis_seeding"):
+        DetectionConfig(thesis_seeding="magic")
 
 
 # --- GrabCut ----------------------------------------------------------------------------

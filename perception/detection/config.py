@@ -38,6 +38,20 @@ class DetectionConfig:
     - `min_area`: holes under 150 px are dropped before GrabCut (speed; glass of interest
       covers >= 200 px).
     - `fill_holes`: stray valid readings inside a glass hole are filled in.
+    - `thesis_seeding = "lysenkov"` (CHANGED): the thesis seed (region definite FG) can
+      never shrink a hole; the baseline's trimap (eroded core definite, hole probable FG,
+      ring probable BG) can. Tried and dropped: hole probable FG only, each connected
+      piece of the cut a candidate (recall 0.43 vs 0.56); cutting holes at necks found by
+      erosion (no recall gain, many more fragments).
+    - `transparency_threshold` 0.6 -> 0.4 (CHANGED), see its field.
+    - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
+      the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
+      on the table plane behind it, while readings on steel or dark objects lie on their
+      own surface above the table. A candidate is accepted when its thesis score passes
+      AND at least `min_see_through` of its readings lie within `see_through_tolerance`
+      of the table plane (RANSAC, as the baseline fits it), AND it is not much darker
+      than its surroundings (matte black absorbers). On tuning seeds 0-59 the readings
+      of 95 % (median) of glass holes lie on the plane vs 1 % for steel, 10 % for black.
     """
 
     # --- candidates: invalid depth -> morphology -> connected components -------------
@@ -59,7 +73,9 @@ class DetectionConfig:
     grabcut_iterations: int = 2  # thesis code
     grabcut_margin: int = 20  # px around the region's box (crop, not full frame)
     grabcut_max_pixels: int = 5000  # CHANGED (speed): larger crops are cut at lower resolution
-    thesis_seeding: str = "thesis"  # GrabCut seed of the thesis method: "thesis" or "lysenkov"
+    thesis_seeding: str = "lysenkov"  # CHANGED: GrabCut seed of the thesis method ("thesis"
+    # or "lysenkov"): the baseline's trimap can shrink a hole; tuning seeds 0-59 recall
+    # 0.56 vs 0.40 (with the see-through test), precision 0.84 vs 0.76
     baseline_erosion_iterations: int = 6
     baseline_dilation_iterations: int = 12
 
@@ -67,7 +83,16 @@ class DetectionConfig:
     hue_bins: int = 36
     sd_cap: float = 20.0  # s capped at 20; SD = (cap - s) / cap
     sd_window_fraction: float = 0.001  # window side ~ sqrt(0.001 * area), odd, >= 3
-    transparency_threshold: float = 0.6  # keep if score > 0.6
+    transparency_threshold: float = 0.4  # CHANGED (code: 0.6): keep if score > 0.4; with
+    # the see-through test doing the rejecting, 0.6 dropped 1 in 4 glass (SD is low on the
+    # now bright glass rims) for no precision gain (tuning seeds 0-59)
+
+    # --- see-through evidence (ADDED; depth, not in the thesis) ------------------------
+    see_through: bool = True  # ADDED: require the depth readings inside to lie on the table
+    see_through_tolerance: float = 0.015  # ADDED: m from the table plane that counts as "on"
+    min_see_through: float = 0.5  # ADDED: fraction of readings inside on the table plane
+    min_see_through_readings: int = 3  # ADDED: fewer valid readings inside -> no evidence
+    max_darkening: float = 50.0  # ADDED: reject if mean grey inside < ring mean - this
 
     # --- table plane (Lysenkov baseline) ---------------------------------------------
     plane_ransac_iterations: int = 200
@@ -78,12 +103,20 @@ class DetectionConfig:
     def __post_init__(self) -> None:
         for name in ("opening_iterations", "closing_iterations", "min_contour_points",
                      "baseline_min_area", "min_area", "highlight_dilation",
-                     "baseline_erosion_iterations", "baseline_dilation_iterations"):
+                     "baseline_erosion_iterations", "baseline_dilation_iterations",
+                     "min_see_through_readings"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DetectionConfig.{name} must be >= 0, got {getattr(self, name)}")
         for name in ("grabcut_iterations", "hue_bins", "plane_ransac_iterations",
                      "plane_sample_points"):
             if getattr(self, name) < 1:
                 raise ValueError(f"DetectionConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if self.thesis_seeding not in ("thesis", "lysenkov"):
+            raise ValueError("DetectionConfig.thesis_seeding must be 'thesis' or 'lysenkov', "
+                             f"got {self.thesis_seeding!r}")
+        if not 0 <= self.min_see_through <= 1:
+            raise ValueError("DetectionConfig.min_see_through must be in 0..1")
+        if self.see_through_tolerance <= 0:
+            raise ValueError("DetectionConfig.see_through_tolerance must be > 0")
         if not 0 <= self.highlight_min_threshold <= 254:
             raise ValueError("DetectionConfig.highlight_min_threshold must be in 0..254")

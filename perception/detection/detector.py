@@ -1,7 +1,10 @@
 """Transparent-object detection on one RGB-D frame: the thesis's method and Lysenkov's.
 
-thesis   : depth holes -> keep those holding a highlight -> GrabCut (box probable FG,
-           region definite FG) -> transparency score (CS, SD, HL) > threshold.
+thesis   : depth holes -> keep those holding a highlight -> GrabCut (CHANGED: eroded
+           hole definite FG, hole probable FG, dilated ring probable BG, so GrabCut can
+           also shrink a hole) -> transparency score (CS, SD, HL) > threshold, and (ADDED) the
+           depth readings inside lie on the table plane (see-through) and the silhouette
+           is not much darker than its surroundings.
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -19,7 +22,8 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.table_plane import fit_table_plane
-from perception.detection.transparency import (holds_highlight, local_highlight,
+from perception.detection.transparency import (darkening, holds_highlight, local_highlight,
+                                               see_through_fraction, surrounding_ring,
                                                transparency_scores)
 from perception.rgbd_io import check_rgbd
 
@@ -69,7 +73,7 @@ def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
     return make_candidate(hole.mask, scores)
 
 
-def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, config: DetectionConfig,
+def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
                    timings: dict[str, float]) -> Detection:
     clock = time.perf_counter()
     holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
@@ -92,23 +96,47 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, config: DetectionConfig,
 
     clock = time.perf_counter()
     cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config) for hole in lit]
+    pieces: list[tuple[DepthHole, np.ndarray]] = []
+    for hole, cut in zip(lit, cuts):
+        if cut.any():
+            pieces.append((hole, cut))
+        else:
+            rejected.append((_hole_candidate(hole), "empty after GrabCut"))
     timings["grabcut"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    plane = fit_table_plane(depth, K, config) if (config.see_through and pieces) else None
+    timings["plane"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
-    for hole, cut in zip(lit, cuts):
-        if not cut.any():
-            rejected.append((_hole_candidate(hole), "empty after GrabCut"))
-            continue
-        scores = transparency_scores(grey, hsv, highlights, cut, config)
+    for hole, cut in pieces:
+        ring = surrounding_ring(cut)
+        scores = transparency_scores(grey, hsv, highlights, cut, config, ring)
         scores["highlight_threshold"] = float(threshold)
-        candidate = make_candidate(cut, scores)
+        reason = None
         score = scores["transparency"]
-        if score > config.transparency_threshold:
+        if score <= config.transparency_threshold:
+            reason = f"score {score:.2f} <= {config.transparency_threshold}"
+        if config.see_through:
+            dark = darkening(grey, cut, ring)
+            scores["darkening"] = dark
+            if plane is None:
+                fraction, count = 0.0, 0
+            else:
+                fraction, count = see_through_fraction(depth, K, plane.normal, plane.offset,
+                                                       cut, config)
+            scores["see_through"], scores["depth_readings"] = fraction, float(count)
+            if reason is None and fraction < config.min_see_through:
+                reason = f"see-through {fraction:.2f} < {config.min_see_through}"
+            if reason is None and dark > config.max_darkening:
+                reason = f"darker than surroundings by {dark:.0f} > {config.max_darkening}"
+        candidate = make_candidate(cut, scores)
+        if reason is None:
             accepted.append(candidate)
         else:
-            rejected.append((candidate, f"score {score:.2f} <= {config.transparency_threshold}"))
+            rejected.append((candidate, reason))
     timings["classification"] = time.perf_counter() - clock
     return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
 
@@ -156,7 +184,7 @@ def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "the
     start = time.perf_counter()
     timings: dict[str, float] = {}
     if method == "thesis":
-        result = _detect_thesis(rgb, depth, config, timings)
+        result = _detect_thesis(rgb, depth, K, config, timings)
     else:
         result = _detect_lysenkov(rgb, depth, K, config, timings)
     timings["total"] = time.perf_counter() - start

@@ -111,12 +111,42 @@ def local_highlight(grey: np.ndarray, mask: np.ndarray, config: DetectionConfig,
 
 
 def transparency_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray,
-                        mask: np.ndarray, config: DetectionConfig) -> dict[str, float]:
+                        mask: np.ndarray, config: DetectionConfig,
+                        ring: np.ndarray | None = None) -> dict[str, float]:
     """CS, SD (and s), HL and their mean, the transparency score, for one silhouette."""
-    ring = surrounding_ring(mask)
+    ring = surrounding_ring(mask) if ring is None else ring
     cs = colour_similarity(hsv, mask, config, ring)
     sd, s = boundary_consistency(grey, mask, config)
     hl = max(holds_highlight(highlights, mask, config),
              local_highlight(grey, mask, config, ring))
     return {"colour_similarity": cs, "boundary_consistency": sd, "boundary_std": s,
             "highlight": hl, "transparency": (cs + sd + hl) / 3.0}
+
+
+def see_through_fraction(depth: np.ndarray, K: np.ndarray, normal: np.ndarray, offset: float,
+                         mask: np.ndarray, config: DetectionConfig) -> tuple[float, int]:
+    """(fraction, count): of the `count` valid depth readings inside `mask`, the fraction
+    within `see_through_tolerance` of the plane n.x + d = 0 (the table seen through glass).
+    Fraction is 0.0 when there are fewer than `min_see_through_readings` readings."""
+    rows, cols = _crop(mask, 0)
+    sub = depth[rows, cols]
+    with np.errstate(invalid="ignore"):
+        inside = mask[rows, cols] & np.isfinite(sub) & (sub > 0)
+    vs, us = np.nonzero(inside)
+    count = len(vs)
+    if count < max(1, config.min_see_through_readings):
+        return 0.0, count
+    z = sub[vs, us].astype(np.float64)
+    us = us + cols.start
+    vs = vs + rows.start
+    points = np.column_stack([(us - K[0, 2]) * z / K[0, 0], (vs - K[1, 2]) * z / K[1, 1], z])
+    distance = np.abs(points @ normal + offset)
+    return float(np.mean(distance < config.see_through_tolerance)), count
+
+
+def darkening(grey: np.ndarray, mask: np.ndarray, ring: np.ndarray | None = None) -> float:
+    """Mean grey of the ring around `mask` minus the mean grey inside (> 0: darker inside)."""
+    ring = surrounding_ring(mask) if ring is None else ring
+    if not ring.any() or not mask.any():
+        return 0.0
+    return float(grey[ring].mean() - grey[mask].mean())
