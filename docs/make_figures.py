@@ -1,7 +1,8 @@
-"""Regenerates the README's sensor pictures: one object of each optical class, as the head
-Kinect sees it (colour | ideal depth | sensor depth, holes in red).
+"""Regenerates the README's pictures: one object of each optical class as the head Kinect
+sees it (colour | ideal depth | sensor depth, holes in red), and a grasp seen from outside.
 
-Run: python docs/make_figures.py   (writes docs/kinect_<class>.png and docs/kinect_frame.png)
+Run: python docs/make_figures.py
+(writes docs/kinect_<class>.png, docs/kinect_frame.png and docs/grasp.gif)
 """
 
 from __future__ import annotations
@@ -15,11 +16,33 @@ import numpy as np
 
 from transgrasp_env import build_scene
 from transgrasp_env.sensors import KinectSensor
+from transgrasp_env.control import run_grasp
 from transgrasp_env.sensors.preview import frame_picture, object_picture
 
 DOCS = Path(__file__).resolve().parent
 EXAMPLES = {"glass": "goblet_b", "absorber": "black_mug", "specular": "steel_can",
             "diffuse": "white_mug"}
+
+
+def grasp_video(path: Path, seed: int = 1, target: str = "goblet_a") -> None:
+    """A grasp with ground-truth poses, seen from the front right of the target, as a GIF."""
+    scene = build_scene(seed)
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    frames = []
+    camera = mujoco.MjvCamera()
+    camera.lookat[:] = scene.object(target).position + [0.0, 0.0, 0.12]
+    camera.distance, camera.azimuth, camera.elevation = 1.3, -135.0, -22.0
+    with mujoco.Renderer(scene.model, 180, 240) as renderer:
+        def record(data: mujoco.MjData) -> None:
+            if len(frames) == 0 or run_grasp.steps % 3 == 0:
+                renderer.update_scene(data, camera)
+                frames.append(renderer.render())
+            run_grasp.steps += 1
+        run_grasp.steps = 0
+        outcome = run_grasp(scene, data, target, on_control_step=record)
+    iio.imwrite(path, np.stack(frames), duration=120, loop=0)
+    print(f"wrote {path}: {len(frames)} frames, grasp {'succeeded' if outcome.success else outcome.reason}")
 
 
 def main() -> None:
@@ -36,6 +59,7 @@ def main() -> None:
         path = DOCS / f"kinect_{optical_class}.png"
         iio.imwrite(path, object_picture(frame, names.index(name)))
         print(f"wrote {path}")
+    grasp_video(DOCS / "grasp.gif")
 
 
 if __name__ == "__main__":

@@ -1,3 +1,5 @@
 """Policies that map TransGrasp observations to actions."""
 
-__all__: list[str] = []
+from policies.oracle import OracleGraspPolicy
+
+__all__ = ["OracleGraspPolicy"]

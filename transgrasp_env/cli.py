@@ -109,6 +109,34 @@ def _eval_detection(args: argparse.Namespace) -> int:
     return 0
 
 
+def _demo(args: argparse.Namespace) -> int:
+    from transgrasp_env.demo import run_demo
+
+    summary = run_demo(args.seed, args.out, args.width, args.height)
+    verdict = "success" if summary["success"] else f"failed ({summary['reason']})"
+    print(f"seed {summary['seed']}: {summary['object']} ({summary['optical_class']}) {verdict}, "
+          f"broken: {summary['broken']}, {summary['duration']:.1f} s simulated; wrote "
+          f"{args.out / 'demo.mp4'}, {args.out / 'demo.gif'}, {args.out / 'summary.json'}")
+    return 0
+
+
+def _eval_grasp(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp_env.experiments.grasp_eval import (GraspEvalConfig, markdown_table,
+                                                       run_grasp_eval)
+
+    config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                             distractors=args.distractors)
+    with tqdm(total=config.scenes, desc="grasp eval", unit="scene") as bar:
+        summary = run_grasp_eval(config, args.out, progress=bar.update)
+    print(markdown_table(summary))
+    print(f"not attempted (no reachable, clear grasp): {summary['not_attempted']}")
+    print(f"wrote {args.out} and {args.out.with_suffix('.md')} "
+          f"(per-scene log {args.out.with_suffix('.scenes.jsonl')}: rerun to resume)")
+    return 0
+
+
 def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
@@ -144,6 +172,14 @@ def build_parser() -> argparse.ArgumentParser:
     detect.add_argument("--out", type=Path, default=Path("runs/detect"))
     detect.set_defaults(run=_detect)
 
+    demo = commands.add_parser(
+        "demo", help="one headless grasp episode with ground-truth poses: video + summary JSON")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--out", type=Path, default=Path("runs/demo"))
+    demo.add_argument("--width", type=int, default=320, help="video width (px)")
+    demo.add_argument("--height", type=int, default=240, help="video height (px)")
+    demo.set_defaults(run=_demo)
+
     evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
     experiments = evaluate.add_subparsers(dest="experiment", required=True)
     detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
@@ -154,6 +190,13 @@ def build_parser() -> argparse.ArgumentParser:
     detection.add_argument("--width", type=int, default=640)
     detection.add_argument("--height", type=int, default=480)
     detection.set_defaults(run=_eval_detection)
+    grasp = experiments.add_parser(
+        "grasp", help="grasp success of the five thesis objects with ground-truth poses")
+    grasp.add_argument("--scenes", type=int, default=20)
+    grasp.add_argument("--seed-start", type=int, default=2000)
+    grasp.add_argument("--distractors", type=int, default=1)
+    grasp.add_argument("--out", type=Path, default=Path("runs/eval/grasp.json"))
+    grasp.set_defaults(run=_eval_grasp)
     return parser
 
 

@@ -10,7 +10,6 @@ precision = correct candidates / all candidates, as the thesis defines them.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
@@ -21,7 +20,7 @@ import numpy as np
 
 from perception.detection import METHODS, detect
 from transgrasp_env.errors import SceneError
-from transgrasp_env.experiments.results_log import ResultsLog
+from transgrasp_env.experiments.results_log import run_resumable, write_results
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
@@ -199,19 +198,10 @@ def markdown_table(summary: dict) -> str:
 def run_detection_eval(config: DetectionEvalConfig, out: Path,
                        progress: Callable[[int], object] | None = None) -> dict:
     """Runs (or resumes) the experiment; writes `out` (JSON) and `out` with .md beside it."""
-    out = Path(out)
-    log = ResultsLog(out.with_suffix(".scenes.jsonl"))
-    done = log.load()
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    for seed in seeds:
-        if seed not in done or set(done[seed]["methods"]) < set(config.methods):
-            done[seed] = evaluate_scene(seed, config)
-            log.append(done[seed])
-        if progress is not None:
-            progress(1)
-    summary = summarise([done[s] for s in seeds], config)
-    temporary = out.with_suffix(".json.tmp")
-    temporary.write_text(json.dumps(summary, indent=2) + "\n")
-    temporary.replace(out)  # never a half-written results file
-    out.with_suffix(".md").write_text(markdown_table(summary))
+    records = run_resumable(out, seeds, lambda seed: evaluate_scene(seed, config),
+                            is_complete=lambda r: set(config.methods) <= set(r["methods"]),
+                            progress=progress)
+    summary = summarise(records, config)
+    write_results(out, summary, markdown_table(summary))
     return summary

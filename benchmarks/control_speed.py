@@ -1,0 +1,65 @@
+"""Grasp-controller timing: one IK solve per control step, and a whole grasp episode.
+
+Run: python benchmarks/control_speed.py
+Prints markdown tables. Targets (issue 5): IK solve per control step <= 0.2 ms.
+"""
+
+from __future__ import annotations
+
+import time
+
+import transgrasp_env  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
+import mujoco
+import numpy as np
+
+from transgrasp_env import build_scene
+from transgrasp_env.control import ArmIK, run_grasp
+from transgrasp_env.control.grasp_planner import other_objects, side_grasp_pose
+
+IK_TARGET_MS = 0.2
+
+
+def ik_step_ms(ik: ArmIK, steps: int = 400) -> float:
+    """Median wall time of one IK step while tracking a slow circle in front of the robot."""
+    model = ik.model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    q = data.qpos.copy()
+    times = []
+    for k in range(steps):
+        angle = 2 * np.pi * k / steps
+        target = side_grasp_pose(np.array([0.6 + 0.05 * np.cos(angle), -0.2 + 0.05 * np.sin(angle),
+                                           0.9]), -0.3)
+        start = time.perf_counter()
+        q = ik.step(q, target)
+        times.append(time.perf_counter() - start)
+    return 1e3 * float(np.median(times[20:]))
+
+
+def main() -> None:
+    scene = build_scene(1)
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    others = other_objects(scene.model, data, scene.objects, scene.objects[0].name)
+    obstacles = tuple((xy[0], xy[1], r, top) for xy, r, top in others)
+    rows = [("torso + right arm, table clearance only", ArmIK(scene.table)),
+            (f"same, plus {len(obstacles)} object obstacles", ArmIK(scene.table, obstacles=obstacles))]
+    print("| IK (mink + daqp), per control step | median ms | target |")
+    print("| --- | ---: | ---: |")
+    for label, ik in rows:
+        print(f"| {label} | {ik_step_ms(ik):.3f} | <= {IK_TARGET_MS} |")
+
+    print("\n| grasp episode (seed 1, ground-truth pose) | planning + execution wall s | "
+          "simulated s | success |")
+    print("| --- | ---: | ---: | --- |")
+    for placed in scene.objects[:3]:
+        data = mujoco.MjData(scene.model)
+        scene.reset(data)
+        start = time.perf_counter()
+        outcome = run_grasp(scene, data, placed.name)
+        print(f"| {placed.name} | {time.perf_counter() - start:.2f} | {outcome.duration:.1f} | "
+              f"{outcome.success} {outcome.reason} |")
+
+
+if __name__ == "__main__":
+    main()

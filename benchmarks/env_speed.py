@@ -1,0 +1,116 @@
+"""Gymnasium env steps per second, beside the raw physics of the same scene in the same run.
+
+Run: python benchmarks/env_speed.py [--steps N] [--rgbd-steps M] [--seed S]
+Prints markdown tables. One env step is one 40 ms control step (25 Hz): 10 physics steps
+of 4 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
+frame for rgbd). Random actions from the action space; resets are not timed.
+Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s (expected to be missed
+at 640x480, where the Kinect sensor alone runs at ~15 frames/s on a laptop-class CPU).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import transgrasp_env  # noqa: F401  (sets MUJOCO_GL, registers the env)
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from transgrasp_env import PR2_GLASS_GRASP_ID, build_scene
+
+STATE_TARGET = 2_000
+RGBD_TARGET = 25
+
+
+def physics_rate(seed: int, steps: int, settle: int = 1000) -> float:
+    """Raw mj_step calls per second of the env's first scene, objects at rest."""
+    env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state")
+    env.reset(seed=seed)
+    scene_seed = env.unwrapped.scene.seed
+    env.close()
+    model = build_scene(scene_seed).model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    for _ in range(settle):
+        mujoco.mj_step(model, data)
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    return steps / (time.perf_counter() - start)
+
+
+def env_rate(seed: int, steps: int, warmup: int = 20, **kwargs) -> tuple[float, dict]:
+    """Env steps per second with random actions (resets excluded), and time per part."""
+    env = gym.make(PR2_GLASS_GRASP_ID, disable_env_checker=True, **kwargs)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    unwrapped = env.unwrapped
+    for _ in range(warmup):  # renderer creation, caches
+        env.step(env.action_space.sample())
+    parts = {"ik": 0.0, "physics": 0.0, "observe": 0.0}
+    originals = {"ik": unwrapped._command, "physics": unwrapped._physics_step,
+                 "observe": unwrapped._observe}
+
+    def timed(name):
+        def wrapper(*args):
+            start = time.perf_counter()
+            out = originals[name](*args)
+            parts[name] += time.perf_counter() - start
+            return out
+        return wrapper
+
+    elapsed, done = 0.0, 0
+    for name in originals:
+        setattr(unwrapped, f"_{dict(ik='command', physics='physics_step', observe='observe')[name]}",
+                timed(name))
+    while done < steps:
+        action = env.action_space.sample()
+        start = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(action)
+        elapsed += time.perf_counter() - start
+        done += 1
+        if terminated or truncated:
+            env.reset()
+    env.close()
+    return done / elapsed, {k: 1e3 * v / done for k, v in parts.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000, help="steps for the state runs")
+    parser.add_argument("--rgbd-steps", type=int, default=100, help="steps for the rgbd runs")
+    parser.add_argument("--physics-steps", type=int, default=20_000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    physics = physics_rate(args.seed, args.physics_steps)
+    runs = [
+        ("state", "ee_delta", "-", dict(obs_mode="state", control_mode="ee_delta"), args.steps),
+        ("state", "joint_pos", "-", dict(obs_mode="state", control_mode="joint_pos"), args.steps),
+        ("rgbd", "ee_delta", "640x480", dict(width=640, height=480), args.rgbd_steps),
+        ("rgbd", "ee_delta", "320x240", dict(width=320, height=240), args.rgbd_steps),
+    ]
+    print(f"mujoco {mujoco.__version__}, gymnasium {gym.__version__}, "
+          f"{platform.processor() or platform.machine()}, control 25 Hz = 10 x 4 ms physics "
+          f"steps; random actions, resets not timed\n")
+    print("| measurement | steps/s | physics-step equivalent |")
+    print("| --- | ---: | ---: |")
+    print(f"| raw physics, env's scene, objects at rest | {physics:,.0f} mj_step/s | "
+          f"{physics / 10:,.0f} control steps/s |")
+    print()
+    print("| obs_mode | control_mode | image | env steps/s | target | controller ms | "
+          "physics ms | observation ms |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    for obs_mode, control, image, kwargs, steps in runs:
+        rate, parts = env_rate(args.seed, steps, **kwargs)
+        target = STATE_TARGET if obs_mode == "state" else RGBD_TARGET
+        verdict = "met" if rate >= target else "MISSED"
+        print(f"| {obs_mode} | {control} | {image} | {rate:,.0f} | >= {target:,} ({verdict}) | "
+              f"{parts['ik']:.3f} | {parts['physics']:.3f} | {parts['observe']:.3f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,143 @@
+"""The grasp controller: IK that reaches or says it cannot, a force-limited gripper,
+taught grasps, glass that breaks when squeezed too hard, and a grasp that lifts."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from transgrasp_env import build_scene
+from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
+from transgrasp_env.control import ArmIK, Gripper, GraspSequence, look_at, run_grasp
+from transgrasp_env.control.grasp_planner import side_grasp_pose
+from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, pose_error
+from transgrasp_env.objects import ObjectDefinitionError, load_object
+from transgrasp_env.pr2.names import HEAD_CAMERA
+
+
+@pytest.fixture(scope="module")
+def ik() -> ArmIK:
+    return ArmIK()
+
+
+def _home(model: mujoco.MjModel) -> np.ndarray:
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    return data.qpos.copy()
+
+
+@pytest.mark.parametrize("position, yaw", [((0.55, -0.2, 0.85), -0.3), ((0.7, 0.0, 0.9), 0.0),
+                                           ((0.5, -0.35, 1.0), -0.6)])
+def test_ik_reaches_reachable_targets_within_1mm_and_1deg(ik, position, yaw) -> None:
+    target = side_grasp_pose(np.array(position), yaw)
+    solution = ik.solve(_home(ik.model), target)
+    assert solution.reached
+    position_error, orientation_error = pose_error(ik.tool_pose(solution.qpos), target)
+    assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
+
+
+def test_an_unreachable_target_is_reported_not_approximated(ik) -> None:
+    solution = ik.solve(_home(ik.model), side_grasp_pose(np.array([1.6, 0.0, 0.85]), 0.0))
+    assert not solution.reached
+    assert solution.position_error > 0.3
+
+
+def test_ik_moves_only_the_torso_and_the_chosen_arm(ik) -> None:
+    home = _home(ik.model)
+    moved = ik.solve(home, side_grasp_pose(np.array([0.6, -0.2, 0.9]), -0.3)).qpos
+    changed = np.flatnonzero(np.abs(moved - home) > 1e-9)
+    assert set(changed) <= set(ik.joint_qpos_addresses) and len(changed) >= 4
+
+
+def test_gripper_opening_spans_the_pr2s_and_inverts(ik) -> None:
+    gripper = Gripper(ik.model)
+    assert 0.085 <= gripper.max_opening <= 0.095
+    for opening in (0.01, 0.04, 0.08):
+        data = mujoco.MjData(ik.model)
+        data.qpos[gripper.finger_qpos] = gripper.angle_for(opening)
+        assert gripper.opening(data) == pytest.approx(opening, abs=1e-4)
+    with pytest.raises(ValueError, match="opening"):
+        gripper.angle_for(0.2)
+
+
+def test_head_look_at_centres_the_point(ik) -> None:
+    model = ik.model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    target = np.array([0.8, -0.3, 0.75])
+    pan, tilt = look_at(model, data, target)
+    data.qpos[model.joint("head_pan_joint").qposadr[0]] = pan
+    data.qpos[model.joint("head_tilt_joint").qposadr[0]] = tilt
+    mujoco.mj_forward(model, data)
+    K = camera_intrinsics(model, HEAD_CAMERA, 640, 480)
+    (u, v), _ = (x[0] for x in project_points(target, K, camera_pose_optical(model, data,
+                                                                              HEAD_CAMERA)))
+    assert abs(u - K[0, 2]) < 1.0 and abs(v - K[1, 2]) < 1.0
+
+
+def test_taught_grasps_come_from_the_object_file(tmp_path) -> None:
+    assert [g.name for g in load_object("goblet_a").grasps] == ["bowl", "stem"]
+    text = open(load_object("beaker_250ml").source).read()
+    (tmp_path / "mine.toml").write_text(text.replace('name = "beaker_250ml"', 'name = "mine"')
+                                        .replace("height = 0.05", "height = 0.5"))
+    with pytest.raises(ObjectDefinitionError, match=r"grasps\[0\]\.height"):
+        load_object(tmp_path / "mine.toml")
+
+
+def _grasp(seed: int, target: str, **kwargs):
+    scene = build_scene(seed, n_distractors=1, distance_range=(0.5, 0.8))
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    start = {o.name: data.body(o.name).xpos.copy() for o in scene.objects}
+    return scene, data, start, kwargs
+
+
+@pytest.mark.parametrize("seed, target", [(301, "goblet_a"), (302, "graduated_cylinder_100ml"),
+                                          (303, "test_tube_16x150")])
+def test_grasp_sequence_lifts_glass_without_breaking_or_knocking(seed, target) -> None:
+    scene, data, start, _ = _grasp(seed, target)
+    outcome = run_grasp(scene, data, target)
+    assert outcome.attempted, outcome.detail
+    assert outcome.success, f"{outcome.reason}: {outcome.detail}"
+    assert not outcome.broken and outcome.peak_squeeze < scene.object(target).definition.break_force
+    assert data.body(target).xpos[2] - scene.table.height >= 0.10
+    for name, position in start.items():
+        if name != target:
+            assert np.linalg.norm(data.body(name).xpos - position) < 0.01, name
+
+
+def test_squeezing_past_the_break_force_breaks_the_glass(tmp_path) -> None:
+    text = open(load_object("graduated_cylinder_100ml").source).read()
+    path = tmp_path / "fragile.toml"
+    path.write_text(text.replace('name = "graduated_cylinder_100ml"', 'name = "fragile"')
+                    .replace("break_force = 60.0", "break_force = 4.0"))
+    scene = build_scene(302, objects=[path], n_distractors=0, distance_range=(0.5, 0.7))
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    sequence = GraspSequence(scene, "fragile")
+    sequence.squeeze = 15.0  # a careless grasp: the controller would cap it at half the limit
+    substeps = round(sequence.control_dt / scene.model.opt.timestep)
+    while not sequence.done:
+        sequence.update(data)
+        for _ in range(substeps):
+            mujoco.mj_step(scene.model, data)
+            sequence.monitor(data)
+    assert sequence.outcome.broken and sequence.outcome.reason == "broke"
+    assert sequence.outcome.peak_squeeze > 4.0
+
+
+def test_grasp_experiment_counts_add_up_and_resume(tmp_path) -> None:
+    from transgrasp_env.experiments.grasp_eval import GraspEvalConfig, run_grasp_eval
+
+    out = tmp_path / "grasp.json"
+    summary = run_grasp_eval(GraspEvalConfig(scenes=1, seed_start=301), out)
+    assert summary["placements"] == 5
+    assert summary["reachable"] + sum(summary["not_attempted"].values()) == 5
+    assert summary["succeeded"] <= summary["reachable"]
+    assert sum(row["placements"] for row in summary["by_object"].values()) == 5
+    log = out.with_suffix(".scenes.jsonl").read_text()
+    again = run_grasp_eval(GraspEvalConfig(scenes=1, seed_start=301), out)
+    assert out.with_suffix(".scenes.jsonl").read_text() == log  # nothing re-run
+    assert again["succeeded"] == summary["succeeded"]
+    assert "| **all**" in out.with_suffix(".md").read_text()

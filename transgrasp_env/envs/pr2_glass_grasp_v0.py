@@ -1,0 +1,573 @@
+"""`TransGrasp/PR2GlassGrasp-v0`: a PR2 before a table of glassware, seen through its head Kinect.
+
+## Description
+
+A simulated PR2 stands before a lab table of glassware (the thesis's five objects by
+default) and opaque distractors, placed from a seed. It sees the table through its head
+Kinect, whose depth has holes where glass, dark and shiny things are — as a real Kinect's
+has. The task: pick up the *target* glass object (by default the nearest one) with the
+right arm. Each `reset` builds a new scene from the env's random stream (a ~0.5 s compile;
+recent scenes are cached, so a repeated seed resets fast).
+
+## Action space
+
+| `control_mode` | shape | bounds | meaning |
+| --- | --- | --- | --- |
+| `"ee_delta"` (default) | (7,) float32 | [-1, 1] | `[dx, dy, dz]` × 0.01 m, `[rx, ry, rz]` × 0.05 rad (rotation vector, world/base axes) of the tool frame's target, and the gripper: −1 closed … +1 fully open (≈0.092 m). Solved by the mink differential IK (torso + arm, joint/velocity limits, table clearance) each step. |
+| `"joint_pos"` | (9,) float32 | joint ranges; opening [0, ≈0.092] | position targets for `torso_lift_joint` (m), the 7 arm joints shoulder → wrist (rad), and the gripper opening (m) |
+| `"grasp_pose"` | (7,) float32 | x [0, 2], y [-1.5, 1.5], z [0, 2] m; rotvec [-π, π]; opening [0, ≈0.092] m | one grasp: tool-frame position + rotation vector in the robot's base frame, and the pre-grasp opening. The step runs the whole above → pre-grasp → approach → close → lift → hold sequence (a few simulated seconds). `grasp_pose_action(pose_4x4, opening)` builds one. |
+
+Bad actions: a wrong shape or a NaN/inf entry raises `InvalidAction` (a `ValueError`);
+values outside the Box are clipped to it (the Gymnasium convention).
+
+## Observation space
+
+A `Dict`. Poses are 4×4 homogeneous transforms (float64) in the robot's base frame
+(`base_footprint`; it coincides with MuJoCo's world frame, the base does not move).
+
+| key | shape, dtype | modes | meaning |
+| --- | --- | --- | --- |
+| `rgb` | (H, W, 3) uint8 | rgbd | head Kinect colour |
+| `depth` | (H, W) float32, [0, max_range] | rgbd | head Kinect depth in metres, 0.0 = no reading (holes, out of range) |
+| `joint_pos` | (29,) float64 | all | robot joint positions (rad / m), MuJoCo order: base x, y, yaw, torso, head pan, tilt, laser tilt, right arm (7), right fingers (4), left arm (7), left fingers (4) |
+| `joint_vel` | (29,) float64 | all | robot joint velocities |
+| `gripper_opening` | (1,) float64, [0, ≈0.092] | all | distance between the controlled gripper's pads (m) |
+| `tool_pose` | (4, 4) float64 | all | the controlled gripper's tool frame (x = approach, y = across the fingers) |
+| `camera_K` | (3, 3) float64 | all | head Kinect intrinsics at H×W |
+| `camera_pose` | (4, 4) float64 | all | head Kinect pose, ROS optical frame (x right, y down, z ahead) |
+| `object_poses` | (N, 4, 4) float64 | state | every object's pose (bottom centre, z up), in scene order |
+| `target_pose` | (4, 4) float64 | state | the target object's pose |
+
+`obs_mode="rgbd"` holds nothing privileged: what a perception-driven policy needs. `"state"`
+adds the object poses and renders nothing.
+
+## Info (privileged ground truth — for evaluation and oracles, not for policies)
+
+| key | meaning |
+| --- | --- |
+| `is_success`, `broken` | see Rewards; `broken_objects`: names of the glass squeezed beyond its break force |
+| `target`, `target_index` | the target object's name and index into the object tuples |
+| `object_names`, `object_kinds`, `optical_classes` | per object: scene name, library name, `glass` / `absorber` / `specular` / `diffuse` |
+| `object_poses` | (N, 4, 4) base-frame poses |
+| `object_ids` | rgbd only: (H, W) int16, index of the object seen at each pixel, −1 = none |
+| `lift_height`, `pad_forces` | target's bottom above the table (m); the controlled pads' normal forces on it (N) |
+| `scene_seed` | the seed the scene was built from |
+| `grasp` | grasp_pose only: the sequence's outcome (`attempted`, `success`, `stage`, `reason`, `detail`, `broken`, `peak_squeeze`, `knocked_over`, `duration`) |
+| `frames` | with `reset(options={"record_frames": True})` and `render_mode="rgb_array"`: rendered frames of the step, one per control step (40 ms) |
+
+## Rewards
+
+`reward_type="sparse"` (default): 1.0 on the step the target is lifted, else 0.0.
+Success: the target's bottom ≥ 0.10 m above the table, both pads of the controlled gripper
+pressing on it (> 0.1 N each), and no glass broken. `reward_type="dense"`:
+`−d + 0.5·touch + 2·touch·min(h / 0.10, 1) + 10·success − 10·broken`, where `d` is the
+tool frame's distance (m) to the target's first taught grasp point, `touch` = both pads
+press on the target, `h` its lift height (m).
+
+## Episode end
+
+`terminated`: success, or a glass object broken (a pad pressing beyond the object's break
+force, checked after every 4 ms physics step). `truncated`: `max_episode_steps=250`
+(10 s at the 25 Hz control rate) from the registration. In `grasp_pose` mode a failed
+attempt does not end the episode; the next action tries again from where the arm is.
+
+## Arguments
+
+| kwarg | default | meaning |
+| --- | --- | --- |
+| `objects` | the thesis's five | glassware names or `.toml` object files |
+| `n_distractors` / `distractors` | 3 / None | number of opaque distractors drawn from the library, or a list of them |
+| `distance_range` | (0.45, 1.0) | objects' horizontal distance from the robot (m) |
+| `target` | `"nearest"` | `"nearest"` glass object, `"random"` glass object (from the env's RNG), or an object name |
+| `obs_mode` | `"rgbd"` | `"rgbd"` or `"state"` |
+| `control_mode` | `"ee_delta"` | `"ee_delta"`, `"joint_pos"` or `"grasp_pose"` |
+| `reward_type` | `"sparse"` | `"sparse"` or `"dense"` |
+| `width`, `height` | 640, 480 | head Kinect image size (4:3) |
+| `kinect_config` | defaults | a `KinectConfig` or a dict of its fields: the sensor-model switches (`{"ideal": True}` switches every effect off) |
+| `render_mode` | None | `"rgb_array"` / `"depth_array"` (outside "overview" camera; depth in metres), `"human"` (`mujoco.viewer`; without a display it warns once and shows nothing) |
+| `render_width`, `render_height` | 640, 480 | size of rendered frames |
+| `scene_cache_size` | 4 | compiled scenes kept for reuse |
+
+`reset(options=...)`: `scene_seed` (build that scene instead of drawing one), `target`
+(override the kwarg for this episode), `record_frames` (see Info).
+
+Seeding: `reset(seed=s)` seeds the env's `np_random`; the scene seed, the target draw
+and the sensor's noise all come from it, so equal seeds give bit-identical episodes.
+Renderers are created on first use and freed by `close()`. `gymnasium.make_vec` works in
+`"sync"` and `"async"` mode; for async pass `vector_kwargs={"context": "spawn"}` (an EGL
+context inherited through `fork` hangs).
+
+## Version history
+
+* v0: initial release.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict
+from functools import cache
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
+from transgrasp_env.control import ArmIK, GraspSequence, Gripper
+from transgrasp_env.envs.grasp_action import grasp_pose_from_action
+from transgrasp_env.envs.pad_contacts import PadContacts
+from transgrasp_env.errors import TransGraspError
+from transgrasp_env.objects import THESIS_OBJECTS
+from transgrasp_env.pr2.model import load_pr2
+from transgrasp_env.pr2.names import HEAD_CAMERA, TORSO_JOINT, arm_joints, tool_frame
+from transgrasp_env.scene import Scene, Table, build_scene
+from transgrasp_env.sensors import KinectConfig, KinectSensor
+
+OVERVIEW_CAMERA = "overview"
+BASE_BODY = "base_footprint"
+CONTROL_DT = 0.04  # s: 25 Hz, 10 physics steps of 4 ms
+LIFTED = 0.10  # m of the target's bottom above the table for success
+HELD_FORCE = 0.1  # N each pad presses on the target for it to count as held
+OBS_MODES = ("rgbd", "state")
+CONTROL_MODES = ("ee_delta", "joint_pos", "grasp_pose")
+REWARD_TYPES = ("sparse", "dense")
+GRASP_POSITION_LOW = (0.0, -1.5, 0.0)
+GRASP_POSITION_HIGH = (2.0, 1.5, 2.0)
+
+
+class InvalidAction(TransGraspError, ValueError):
+    """An action of the wrong shape, or with NaN / infinite entries."""
+
+
+@cache
+def _bare_pr2() -> mujoco.MjModel:
+    return load_pr2()
+
+
+def _rotation(rotvec: np.ndarray) -> np.ndarray:
+    """Rodrigues: the rotation matrix of a rotation vector."""
+    angle = float(np.sqrt(rotvec @ rotvec))
+    if angle < 1e-12:
+        return np.eye(3)
+    k = rotvec / angle
+    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * (cross @ cross)
+
+
+def _pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, :3] = xmat.reshape(3, 3)
+    pose[:3, 3] = xpos
+    return pose
+
+
+def _inverse(pose: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = pose[:3, :3].T
+    out[:3, 3] = -pose[:3, :3].T @ pose[:3, 3]
+    return out
+
+
+class PR2GlassGraspEnv(gym.Env):
+    __doc__ = __doc__
+
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 25}
+
+    POSITION_STEP = 0.01  # m of tool-frame target motion per unit of ee_delta action
+    ROTATION_STEP = 0.05  # rad per unit of ee_delta action
+    TARGET_LEAD = 0.05  # m: the ee_delta target stays this close to the actual tool frame
+
+    def __init__(self, objects: Sequence[str] = THESIS_OBJECTS, n_distractors: int = 3,
+                 distractors: Sequence[str] | None = None,
+                 distance_range: tuple[float, float] = (0.45, 1.0), target: str = "nearest",
+                 obs_mode: str = "rgbd", control_mode: str = "ee_delta",
+                 reward_type: str = "sparse", width: int = 640, height: int = 480,
+                 kinect_config: KinectConfig | Mapping[str, Any] | None = None,
+                 render_mode: str | None = None, render_width: int = 640,
+                 render_height: int = 480, scene_cache_size: int = 4) -> None:
+        for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
+                                     ("control_mode", control_mode, CONTROL_MODES),
+                                     ("reward_type", reward_type, REWARD_TYPES)):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of "
+                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+        for name, value in (("width", width), ("height", height), ("render_width", render_width),
+                            ("render_height", render_height),
+                            ("scene_cache_size", scene_cache_size)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if not isinstance(target, str) or not target:
+            raise ValueError(f"target must be 'nearest', 'random' or an object name, got {target!r}")
+        if isinstance(kinect_config, Mapping):
+            kinect_config = KinectConfig(**kinect_config)
+        elif kinect_config is None:
+            kinect_config = KinectConfig()
+        elif not isinstance(kinect_config, KinectConfig):
+            raise TypeError(f"kinect_config must be a KinectConfig or a dict of its fields, "
+                            f"got {type(kinect_config).__name__}")
+        self.scene_options = dict(objects=tuple(objects), n_distractors=int(n_distractors),
+                                  distractors=None if distractors is None else tuple(distractors),
+                                  distance_range=(float(distance_range[0]),
+                                                  float(distance_range[1])))
+        self.target_rule = target
+        self.obs_mode, self.control_mode, self.reward_type = obs_mode, control_mode, reward_type
+        self.width, self.height = int(width), int(height)
+        self.kinect_config = kinect_config
+        self.render_mode = render_mode
+        self.render_width, self.render_height = int(render_width), int(render_height)
+        self.scene_cache_size = int(scene_cache_size)
+        self.side = "right"
+        self.n_objects = len(self.scene_options["objects"]) + (
+            len(self.scene_options["distractors"]) if distractors is not None else n_distractors)
+
+        bare = _bare_pr2()
+        self.robot_nq, self.robot_nv = bare.nq, bare.nv
+        self.robot_joint_names = tuple(bare.joint(j).name for j in range(bare.njnt))
+        self.controlled_joints = (TORSO_JOINT, *arm_joints(self.side))
+        self.max_opening = Gripper(bare, self.side).max_opening
+        self._K = camera_intrinsics(bare, HEAD_CAMERA, self.width, self.height)
+
+        self.observation_space = self._make_observation_space()
+        self.action_space = self._make_action_space(bare)
+
+        self._scenes: OrderedDict[int, tuple[Scene, np.ndarray]] = OrderedDict()
+        self.scene: Scene | None = None
+        self.data: mujoco.MjData | None = None
+        self._ik: ArmIK | None = None
+        self._ik_table: Table | None = None
+        self._sensor: KinectSensor | None = None
+        self._renderer: mujoco.Renderer | None = None
+        self._viewer = None
+        self._warned_no_display = False
+        self._record = False
+        self._frames: list[np.ndarray] = []
+
+    # ----------------------------------------------------------------- spaces
+    def _make_observation_space(self) -> spaces.Dict:
+        inf = np.inf
+        box = lambda shape: spaces.Box(-inf, inf, shape, np.float64)  # noqa: E731
+        common = {
+            "joint_pos": box((self.robot_nq,)),
+            "joint_vel": box((self.robot_nv,)),
+            "gripper_opening": spaces.Box(0.0, self.max_opening, (1,), np.float64),
+            "tool_pose": box((4, 4)),
+            "camera_K": box((3, 3)),
+            "camera_pose": box((4, 4)),
+        }
+        if self.obs_mode == "rgbd":
+            images = {
+                "rgb": spaces.Box(0, 255, (self.height, self.width, 3), np.uint8),
+                "depth": spaces.Box(0.0, self.kinect_config.max_range, (self.height, self.width),
+                                    np.float32),
+            }
+            return spaces.Dict({**images, **common})
+        return spaces.Dict({**common, "object_poses": box((self.n_objects, 4, 4)),
+                            "target_pose": box((4, 4))})
+
+    def _make_action_space(self, bare: mujoco.MjModel) -> spaces.Box:
+        if self.control_mode == "ee_delta":
+            return spaces.Box(-1.0, 1.0, (7,), np.float32)
+        if self.control_mode == "joint_pos":
+            # the actuators' ranges: continuous joints (forearm and wrist roll) have none
+            ranges = np.array([bare.actuator_ctrlrange[bare.actuator(j.removesuffix("_joint")).id]
+                               for j in self.controlled_joints])
+            low = np.append(ranges[:, 0], 0.0)
+            high = np.append(ranges[:, 1], self.max_opening)
+            return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        low = np.array([*GRASP_POSITION_LOW, -np.pi, -np.pi, -np.pi, 0.0], np.float32)
+        high = np.array([*GRASP_POSITION_HIGH, np.pi, np.pi, np.pi, self.max_opening], np.float32)
+        return spaces.Box(low, high, dtype=np.float32)
+
+    # ----------------------------------------------------------------- scene
+    def _load_scene(self, scene_seed: int) -> None:
+        if scene_seed in self._scenes:
+            self._scenes.move_to_end(scene_seed)
+            scene, forcerange = self._scenes[scene_seed]
+        else:
+            scene = build_scene(scene_seed, **self.scene_options)
+            forcerange = scene.model.actuator_forcerange.copy()
+            self._scenes[scene_seed] = (scene, forcerange)
+            while len(self._scenes) > self.scene_cache_size:
+                self._scenes.popitem(last=False)
+        # the gripper's force limit is changed by squeezing: every episode starts from the default
+        scene.model.actuator_forcerange[:] = forcerange
+        if scene is not self.scene:
+            self._free_renderers()
+            self.scene = scene
+            model = scene.model
+            self._gripper = Gripper(model, self.side)
+            self._pads = PadContacts(scene)
+            own = [i for i, s in enumerate(PadContacts.SIDES) if s[0] == self.side[0]][0]
+            self._own_pads = np.arange(2 * own, 2 * own + 2)
+            self._site = model.site(tool_frame(self.side)).id
+            self._base = model.body(BASE_BODY).id
+            self._camera = model.camera(HEAD_CAMERA).id
+            self._bodies = np.array([model.body(o.name).id for o in scene.objects])
+            self._break_force = np.array([o.definition.break_force for o in scene.objects])
+            self._names = tuple(o.name for o in scene.objects)
+            self._kinds = tuple(o.kind for o in scene.objects)
+            self._classes = tuple(o.optical_class for o in scene.objects)
+            self._arm_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                            for j in self.controlled_joints])
+            self._substeps = max(1, round(CONTROL_DT / model.opt.timestep))
+        if self._ik is None or self._ik_table != scene.table:
+            self._ik = ArmIK(scene.table, self.side, CONTROL_DT)
+            self._ik_table = scene.table
+
+    def _choose_target(self, rule: str) -> int:
+        objects = self.scene.objects
+        glass = [i for i, o in enumerate(objects) if o.optical_class == "glass"] or \
+            list(range(len(objects)))
+        if rule == "nearest":
+            return min(glass, key=lambda i: objects[i].distance)
+        if rule == "random":
+            return int(glass[self.np_random.integers(len(glass))])
+        for i, o in enumerate(objects):
+            if rule in (o.name, o.kind):
+                return i
+        raise ValueError(f"target {rule!r} is not in the scene; it has {list(self._names)} "
+                         f"(or use 'nearest' / 'random')")
+
+    # ----------------------------------------------------------------- gym API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"scene_seed", "target", "record_frames"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; known: scene_seed, "
+                             f"target, record_frames")
+        scene_seed = options.get("scene_seed")
+        if scene_seed is None:
+            scene_seed = int(self.np_random.integers(0, 2**31 - 1))
+        self._load_scene(int(scene_seed))
+        self.data = mujoco.MjData(self.scene.model)
+        self.scene.reset(self.data)
+        if self._viewer is not None:  # the viewer shows one MjData: reopen on the new one
+            self._viewer.close()
+            self._viewer = None
+        self._target = self._choose_target(options.get("target", self.target_rule))
+        target = self.scene.objects[self._target]
+        grasps = target.definition.grasps
+        self._grasp_height = grasps[0].height if grasps else 0.5 * target.definition.profile.height
+        self._record = bool(options.get("record_frames", False))
+        if self._record and self.render_mode != "rgb_array":
+            raise ValueError("record_frames needs render_mode='rgb_array', got "
+                             f"{self.render_mode!r}")
+        self._broken = np.zeros(self.n_objects, bool)
+        self._forces = np.zeros((self.n_objects, 4))
+        self._q_command = self.data.qpos[:self.robot_nq].copy()
+        self._tool_target = self._tool_world()
+        self._gripper.command(self.scene.model, self.data, self.max_opening)
+        self._grasp_info: dict | None = None
+        self._frames = []
+        observation, info = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, info
+
+    def step(self, action):
+        if self.data is None:
+            raise ResetNeeded("call reset() before step()")
+        action = self._checked(action)
+        self._frames = []
+        self._grasp_info = None
+        if self.control_mode == "grasp_pose":
+            self._grasp(action)
+        else:
+            self._command(action)
+            for _ in range(self._substeps):
+                self._physics_step()
+            if self._record:
+                self._frames.append(self.render())
+        observation, info = self._observe()
+        success, broken = info["is_success"], info["broken"]
+        reward = self._reward(info)
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, bool(success or broken), False, info
+
+    def _checked(self, action) -> np.ndarray:
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise InvalidAction(f"{self.control_mode} action must have shape "
+                                f"{self.action_space.shape}, got {action.shape}")
+        if not np.all(np.isfinite(action)):
+            raise InvalidAction(f"{self.control_mode} action has NaN or infinite entries: "
+                                f"{action.tolist()}")
+        return np.clip(action, self.action_space.low, self.action_space.high)
+
+    # ----------------------------------------------------------------- control
+    def _tool_world(self) -> np.ndarray:
+        return _pose(self.data.site_xpos[self._site], self.data.site_xmat[self._site])
+
+    def _world_from_base(self) -> np.ndarray:
+        return _pose(self.data.xpos[self._base], self.data.xmat[self._base])
+
+    def _command(self, action: np.ndarray) -> None:
+        model, data = self.scene.model, self.data
+        if self.control_mode == "ee_delta":
+            target = self._tool_target
+            target[:3, 3] += action[:3] * self.POSITION_STEP
+            target[:3, :3] = _rotation(action[3:6] * self.ROTATION_STEP) @ target[:3, :3]
+            lead = target[:3, 3] - data.site_xpos[self._site]
+            distance = float(np.sqrt(lead @ lead))
+            if distance > self.TARGET_LEAD:  # no wind-up while the arm is blocked
+                target[:3, 3] = data.site_xpos[self._site] + lead * (self.TARGET_LEAD / distance)
+            self._q_command = self._ik.step(self._q_command, target, move_torso=True)
+            data.ctrl[self._arm_actuators] = self._q_command[self._ik.joint_qpos_addresses]
+            opening = 0.5 * (action[6] + 1.0) * self.max_opening
+        else:
+            data.ctrl[self._arm_actuators] = action[:8]
+            opening = action[8]
+        self._gripper.command(model, data, float(np.clip(opening, 0.0, self.max_opening)))
+
+    def _physics_step(self) -> None:
+        mujoco.mj_step(self.scene.model, self.data)
+        self._forces = self._pads.forces(self.scene.model, self.data)
+        self._broken |= self._forces.max(axis=1) > self._break_force
+
+    def _grasp(self, action: np.ndarray) -> None:
+        pose_base, opening = grasp_pose_from_action(action)
+        pose_world = self._world_from_base() @ pose_base
+        sequence = GraspSequence(self.scene, self._names[self._target], self.side, CONTROL_DT,
+                                 grasp_pose=pose_world, opening=opening)
+        while not sequence.done:
+            sequence.update(self.data)
+            for _ in range(self._substeps):
+                self._physics_step()
+                sequence.monitor(self.data)
+            if self._record:
+                self._frames.append(self.render())
+        outcome = sequence.outcome
+        self._broken[self._target] |= outcome.broken
+        info = asdict(outcome)
+        info["stage"] = outcome.stage.value
+        self._grasp_info = info
+        self._q_command = self.data.qpos[:self.robot_nq].copy()
+        self._tool_target = self._tool_world()
+
+    # ----------------------------------------------------------------- observation
+    def _observe(self) -> tuple[dict, dict]:
+        data = self.data
+        base_from_world = _inverse(self._world_from_base())
+        camera_world = camera_pose_optical(self.scene.model, data, self._camera)
+        observation = {
+            "joint_pos": data.qpos[:self.robot_nq].copy(),
+            "joint_vel": data.qvel[:self.robot_nv].copy(),
+            "gripper_opening": np.array([self._gripper.opening(data)]),
+            "tool_pose": base_from_world @ self._tool_world(),
+            "camera_K": self._K.copy(),
+            "camera_pose": base_from_world @ camera_world,
+        }
+        rotations = data.xmat[self._bodies].reshape(-1, 3, 3)
+        object_poses = np.zeros((self.n_objects, 4, 4))
+        object_poses[:, :3, :3] = base_from_world[:3, :3] @ rotations
+        object_poses[:, :3, 3] = data.xpos[self._bodies] @ base_from_world[:3, :3].T \
+            + base_from_world[:3, 3]
+        object_poses[:, 3, 3] = 1.0
+        extra: dict[str, Any] = {}
+        if self.obs_mode == "rgbd":
+            if self._sensor is None:
+                self._sensor = KinectSensor(self.scene, self.width, self.height,
+                                            self.kinect_config)
+            frame = self._sensor.capture(data, self.np_random)
+            depth = np.nan_to_num(frame.depth, nan=0.0)
+            depth[(depth < 0) | (depth > self.kinect_config.max_range)] = 0.0
+            observation = {"rgb": frame.rgb, "depth": depth.astype(np.float32, copy=False),
+                           **observation}
+            extra["object_ids"] = frame.ground_truth.object_ids
+        else:
+            observation["object_poses"] = object_poses
+            observation["target_pose"] = object_poses[self._target].copy()
+
+        pad_forces = self._forces[self._target, self._own_pads]
+        lift = float(data.xpos[self._bodies[self._target], 2] - self.scene.table.height)
+        broken = bool(self._broken.any())
+        held = bool(np.all(pad_forces > HELD_FORCE))
+        info = {
+            "is_success": bool(lift >= LIFTED and held and not broken),
+            "broken": broken,
+            "broken_objects": tuple(n for n, b in zip(self._names, self._broken) if b),
+            "target": self._names[self._target],
+            "target_index": self._target,
+            "object_names": self._names,
+            "object_kinds": self._kinds,
+            "optical_classes": self._classes,
+            "object_poses": object_poses,
+            "lift_height": lift,
+            "pad_forces": pad_forces.copy(),
+            "scene_seed": self.scene.seed,
+            **extra,
+        }
+        if self._grasp_info is not None:
+            info["grasp"] = self._grasp_info
+        if self._record:
+            info["frames"] = self._frames
+        return observation, info
+
+    def _reward(self, info: dict) -> float:
+        if self.reward_type == "sparse":
+            return 1.0 if info["is_success"] else 0.0
+        body = self._bodies[self._target]
+        grasp_point = self.data.xpos[body] + self.data.xmat[body].reshape(3, 3)[:, 2] \
+            * self._grasp_height
+        distance = float(np.linalg.norm(self.data.site_xpos[self._site] - grasp_point))
+        touch = float(np.all(info["pad_forces"] > HELD_FORCE))
+        lift = min(max(info["lift_height"], 0.0) / LIFTED, 1.0)
+        return (-distance + 0.5 * touch + 2.0 * touch * lift
+                + 10.0 * info["is_success"] - 10.0 * info["broken"])
+
+    # ----------------------------------------------------------------- rendering
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode= to "
+                            "gymnasium.make")
+            return None
+        if self.data is None:
+            raise ResetNeeded("call reset() before render()")
+        if self.render_mode == "human":
+            return self._render_human()
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.scene.model, self.render_height,
+                                             self.render_width)
+            if self.render_mode == "depth_array":
+                self._renderer.enable_depth_rendering()
+        self._renderer.update_scene(self.data, OVERVIEW_CAMERA)
+        return self._renderer.render()
+
+    def _render_human(self) -> None:
+        if self._viewer is None:
+            if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                if not self._warned_no_display:
+                    gym.logger.warn("render_mode='human' needs a display (DISPLAY or "
+                                    "WAYLAND_DISPLAY); nothing is shown. Use 'rgb_array' "
+                                    "headless.")
+                    self._warned_no_display = True
+                return None
+            import mujoco.viewer
+
+            self._viewer = mujoco.viewer.launch_passive(self.scene.model, self.data)
+        self._viewer.sync()
+        return None
+
+    def _free_renderers(self) -> None:
+        if self._sensor is not None:
+            self._sensor.close()
+            self._sensor = None
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    def close(self) -> None:
+        self._free_renderers()
+        super().close()
