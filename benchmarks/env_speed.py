@@ -17,7 +17,6 @@ import time
 import transgrasp_env  # noqa: F401  (sets MUJOCO_GL, registers the env)
 import gymnasium as gym
 import mujoco
-import numpy as np
 
 from transgrasp_env import PR2_GLASS_GRASP_ID, build_scene
 

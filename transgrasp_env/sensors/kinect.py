@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 
-import cv2
 import mujoco
 import numpy as np
+from numba import njit
 
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
 from transgrasp_env.objects import OPTICAL_CLASSES
@@ -15,10 +15,10 @@ from transgrasp_env.scene import Scene
 from transgrasp_env.sensors.depth_model import (GLASS, NO_SURFACE, SPECULAR, SurfaceInputs,
                                                 apply_depth_model)
 from transgrasp_env.sensors.frame import GroundTruth, KinectFrame, ObjectInfo
-from transgrasp_env.sensors.glass_appearance import glass_reflections
+from transgrasp_env.sensors.glass_appearance import reflect_glass_pixels
 from transgrasp_env.sensors.kinect_config import KinectConfig
 from transgrasp_env.sensors.render_passes import PassRenderer
-from transgrasp_env.sensors.noise_fields import standard_normal
+from transgrasp_env.sensors.noise_fields import NORMAL_QUANTILES, normal_draws
 from transgrasp_env.sensors.surface_normals import incidence_cosine, surface_normals
 
 
@@ -41,6 +41,7 @@ class KinectSensor:
         self.K = camera_intrinsics(scene.model, camera, self.width, self.height)
         self._camera_id = scene.model.camera(camera).id
         self._renderer: PassRenderer | None = None
+        self._rgb_noise_table: tuple[float, np.ndarray] = (np.nan, np.empty(0, np.int16))
         self.last_timing = {"render_s": 0.0, "model_s": 0.0}  # of the latest capture
         codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
         self._class_of_geom = np.array(codes + [NO_SURFACE], np.uint8)  # index −1: nothing
@@ -59,23 +60,22 @@ class KinectSensor:
         start = time.perf_counter()
         passes = self._renderer.render(data)
         rendered = time.perf_counter()
-        optical = self._class_of_geom[passes.geom_ids]
-        object_ids = self._object_of_geom[passes.geom_ids]
+        optical, object_ids, shiny = _classify(passes.geom_ids, self._class_of_geom,
+                                               self._object_of_geom, GLASS, SPECULAR)
         world_from_camera = camera_pose_optical(self.scene.model, data, self.camera)
 
         rgb, depth = passes.rgb, passes.depth
         if not self.config.ideal:
-            rows, cols = np.divmod(np.flatnonzero((optical == GLASS) | (optical == SPECULAR)),
-                                   self.width)
+            rows, cols = np.divmod(shiny, self.width)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
-            glass = optical[rows, cols] == GLASS
-            rgb = self._with_glass_reflections(rgb, rows[glass], cols[glass], points[glass],
-                                               normals[glass], data, world_from_camera)
+            glass = optical.ravel()[shiny] == GLASS
+            rgb = self._with_glass_reflections(rgb, shiny, np.flatnonzero(glass), points,
+                                               normals, data, world_from_camera)
             inputs = SurfaceInputs(
                 depth=passes.depth, depth_behind_glass=passes.depth_behind_glass,
                 optical_class=optical, shiny_rows=rows, shiny_cols=cols,
                 shiny_cos=incidence_cosine(points, normals),
-                shiny_thin=self._thin_object[object_ids[rows, cols]] & glass,
+                shiny_thin=self._thin_object[object_ids.ravel()[shiny]] & glass,
                 fx=float(self.K[0, 0]), vga_scale=self.width / 640)
             depth = apply_depth_model(inputs, self.config, rng)
             if self.config.rgb_noise > 0:
@@ -92,31 +92,31 @@ class KinectSensor:
         return KinectFrame(rgb=rgb, depth=depth, K=self.K.copy(),
                            world_from_camera=world_from_camera, ground_truth=truth)
 
-    def _with_glass_reflections(self, rgb: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+    def _with_glass_reflections(self, rgb: np.ndarray, pixels: np.ndarray, glass: np.ndarray,
                                 points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,
                                 world_from_camera: np.ndarray) -> np.ndarray:
-        if len(rows) == 0:
+        """rgb with Fresnel reflections at the pixels `pixels[glass]` (flat indices)."""
+        if len(glass) == 0:
             return rgb
         model = self.scene.model
         active = np.flatnonzero(model.light_active)
         rotation, origin = world_from_camera[:3, :3], world_from_camera[:3, 3]
         lamps = ((data.light_xpos[active] - origin) @ rotation).astype(np.float32)
         out = rgb.copy()
-        out[rows, cols] = glass_reflections(rgb[rows, cols], points, normals, lamps,
-                                            model.light_specular[active].astype(np.float32),
-                                            rotation[2].astype(np.float32), self.config)
+        reflect_glass_pixels(out.reshape(-1, 3), pixels, points, normals, glass, lamps,
+                             model.light_specular[active].astype(np.float32),
+                             rotation[2].astype(np.float32), self.config)
         return out
 
     def _with_sensor_noise(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Additive noise, correlated over 2×2 pixels like a demosaiced Bayer sensor's."""
         height, width = rgb.shape[:2]
-        noise = standard_normal(rng, ((height + 1) // 2, (width + 1) // 2, 3))
-        noise = np.rint(noise * np.float32(self.config.rgb_noise)).astype(np.int16)
-        brighter = cv2.resize(np.clip(noise, 0, 255).astype(np.uint8), (width, height),
-                              interpolation=cv2.INTER_NEAREST)
-        darker = cv2.resize(np.clip(-noise, 0, 255).astype(np.uint8), (width, height),
-                            interpolation=cv2.INTER_NEAREST)
-        return cv2.subtract(cv2.add(rgb, brighter), darker)
+        draws = normal_draws(rng, ((height + 1) // 2) * ((width + 1) // 2) * 3)
+        sigma = float(self.config.rgb_noise)
+        if self._rgb_noise_table[0] != sigma:  # grey levels added per 16-bit draw
+            levels = np.rint(NORMAL_QUANTILES * np.float32(sigma))
+            self._rgb_noise_table = (sigma, np.clip(levels, -255, 255).astype(np.int16))
+        return _add_sensor_noise(np.ascontiguousarray(rgb), draws, self._rgb_noise_table[1])
 
     @staticmethod
     def _body_pose(data: mujoco.MjData, body: str) -> np.ndarray:
@@ -136,3 +136,50 @@ class KinectSensor:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _classify(geom_ids, class_of_geom, object_of_geom, glass_code, specular_code):
+    """Optical class and object index of every pixel (geom −1: the tables' last entry), and
+    the flat indices of the glass and specular pixels."""
+    height, width = geom_ids.shape
+    optical = np.empty((height, width), np.uint8)
+    objects = np.empty((height, width), object_of_geom.dtype)
+    shiny = np.empty(height * width, np.int64)
+    count = 0
+    last = len(class_of_geom) - 1
+    for y in range(height):
+        for x in range(width):
+            geom = geom_ids[y, x]
+            if geom < 0:
+                geom = last
+            code = class_of_geom[geom]
+            optical[y, x] = code
+            objects[y, x] = object_of_geom[geom]
+            if code == glass_code or code == specular_code:
+                shiny[count] = y * width + x
+                count += 1
+    return optical, objects, shiny[:count].copy()
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _add_sensor_noise(rgb, draws, levels):
+    """rgb + levels[draw], saturated to uint8, one draw per 2×2 block and channel."""
+    height, width, channels = rgb.shape
+    row_size = width * channels
+    block_size = ((width + 1) // 2) * channels
+    source = rgb.reshape(height, row_size)
+    out = np.empty((height, row_size), np.uint8)
+    offsets = np.empty(row_size, np.int16)
+    for y in range(height):
+        if y % 2 == 0:  # a new row of 2×2 blocks: its grey levels, pixel by pixel
+            block_row = draws[(y // 2) * block_size:]
+            for x in range(width):
+                for c in range(channels):
+                    offsets[x * channels + c] = levels[block_row[(x // 2) * channels + c]]
+        src, dst = source[y], out[y]
+        for k in range(row_size):
+            value = np.int16(src[k]) + offsets[k]
+            value = value if value > 0 else np.int16(0)
+            dst[k] = value if value < 255 else np.int16(255)
+    return out.reshape(height, width, channels)

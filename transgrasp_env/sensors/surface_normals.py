@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 
 def back_project(depth: np.ndarray, K: np.ndarray, rows: np.ndarray, cols: np.ndarray
@@ -22,24 +25,42 @@ def surface_normals(depth: np.ndarray, K: np.ndarray, rows: np.ndarray, cols: np
     (fx·Z_u, fy·Z_v, −(u − cx)·Z_u − (v − cy)·Z_v − Z) — facing the camera — with Z_u, Z_v
     central differences of the depth. Where a neighbour has no depth the normal is NaN.
     """
-    height, width = depth.shape
     fx, fy, cx, cy = (np.float32(v) for v in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))
-    z_u = (depth[rows, np.minimum(cols + 1, width - 1)] - depth[rows, np.maximum(cols - 1, 0)])
-    z_v = (depth[np.minimum(rows + 1, height - 1), cols] - depth[np.maximum(rows - 1, 0), cols])
-    z_u *= np.float32(0.5)
-    z_v *= np.float32(0.5)
-    z = depth[rows, cols]
-    u = cols.astype(np.float32) - cx
-    v = rows.astype(np.float32) - cy
-    normals = np.stack([fx * z_u, fy * z_v, -(u * z_u + v * z_v + z)], axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        normals /= np.sqrt(np.einsum("ij,ij->i", normals, normals))[:, None]
-    points = np.stack([u * (z / fx), v * (z / fy), z], axis=-1)
+    return _surface_normals(depth, fx, fy, cx, cy, rows, cols)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _surface_normals(depth, fx, fy, cx, cy, rows, cols):
+    height, width = depth.shape
+    n = len(rows)
+    points = np.empty((n, 3), np.float32)
+    normals = np.empty((n, 3), np.float32)
+    half = np.float32(0.5)
+    for i in range(n):
+        r, c = rows[i], cols[i]
+        z_u = (depth[r, min(c + 1, width - 1)] - depth[r, max(c - 1, 0)]) * half
+        z_v = (depth[min(r + 1, height - 1), c] - depth[max(r - 1, 0), c]) * half
+        z = depth[r, c]
+        u = np.float32(c) - cx
+        v = np.float32(r) - cy
+        nx, ny, nz = fx * z_u, fy * z_v, -(u * z_u + v * z_v + z)
+        norm = np.float32(math.sqrt(nx * nx + ny * ny + nz * nz))
+        normals[i, 0], normals[i, 1], normals[i, 2] = nx / norm, ny / norm, nz / norm
+        points[i, 0], points[i, 1], points[i, 2] = u * (z / fx), v * (z / fy), z
     return points, normals
 
 
 def incidence_cosine(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """|cos| of the angle between each viewing ray and its surface normal (N,)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rays = points / np.sqrt(np.einsum("ij,ij->i", points, points))[:, None]
-        return np.abs(np.einsum("ij,ij->i", normals, rays))
+    return _incidence_cosine(points, normals)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _incidence_cosine(points, normals):
+    out = np.empty(len(points), np.float32)
+    for i in range(len(points)):
+        px, py, pz = points[i, 0], points[i, 1], points[i, 2]
+        norm = np.float32(math.sqrt(px * px + py * py + pz * pz))
+        out[i] = abs(normals[i, 0] * (px / norm) + normals[i, 1] * (py / norm)
+                     + normals[i, 2] * (pz / norm))
+    return out
