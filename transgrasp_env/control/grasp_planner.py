@@ -184,8 +184,7 @@ def plan_grasp(ik: ArmIK, robot_qpos: np.ndarray, target: PlacedObject, target_p
         ik.model.body(ik.joints[1].replace("_joint", "_link")).name, "body").translation()
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
-    tallest = max([top for _, _, top in others]
-                  + [position[2] + target.definition.profile.height])
+    tallest = tallest_top(target, target_pose, others)
     blocked, unreachable = 0, []
     candidates = [(grasp, pitch, offset) for grasp in target.definition.grasps
                   for pitch in PITCHES for offset in YAW_OFFSETS]
@@ -205,6 +204,13 @@ def plan_grasp(ik: ArmIK, robot_qpos: np.ndarray, target: PlacedObject, target_p
                            f"IK misses 1 mm / 1° for all {len(unreachable)} clear approaches")
     return PlanFailure(target.name, "blocked",
                        f"all {blocked} approaches pass through other objects")
+
+
+def tallest_top(target: PlacedObject, target_pose: np.ndarray,
+                others: list[tuple[np.ndarray, float, float]]) -> float:
+    """Height (z, m) of the highest object top, the target's included."""
+    return max([top for _, _, top in others]
+               + [target_pose[2, 3] + target.definition.profile.height])
 
 
 def other_objects(model: mujoco.MjModel, data: mujoco.MjData, objects: tuple[PlacedObject, ...],

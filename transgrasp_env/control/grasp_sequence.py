@@ -3,7 +3,8 @@
 `GraspSequence.update` is called once per control step and writes the position targets
 (torso, arm, gripper) into `data.ctrl`; `GraspSequence.monitor` is called after every
 physics step and watches the glass. Each stage has its own success test and timeout and a
-failure says why: unreachable, collision, missed, slipped or broke. The sequence keeps no
+failure says why: unreachable or blocked (the planner's verdicts, before anything moves),
+collision, missed, slipped or broke. The sequence keeps no
 state of the environment beyond its stage and its commanded arm configuration.
 """
 
@@ -16,10 +17,10 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, other_objects,
-                                                  plan_grasp, plan_waypoints)
-from transgrasp_env.objects import Grasp
+                                                  plan_grasp, plan_waypoints, tallest_top)
 from transgrasp_env.control.gripper import Gripper
 from transgrasp_env.control.ik import ArmIK, pose_error
+from transgrasp_env.objects import Grasp
 from transgrasp_env.pr2.names import Side, tool_frame
 from transgrasp_env.scene import Scene
 
@@ -122,8 +123,7 @@ class GraspSequence:
             opening = self.gripper.max_opening if opening is None else opening
             grasp = Grasp(name="commanded", height=float(pose[2, 3] - target_pose[2, 3]),
                           opening=min(opening, self.gripper.max_opening))
-            tallest = max([top for _, _, top in others] + [target_pose[2, 3]
-                                                             + self.placed.definition.profile.height])
+            tallest = tallest_top(self.placed, target_pose, others)
             self.plan = (plan_waypoints(self.ik, robot_q, self.placed.name, grasp, pose, tallest)
                          or PlanFailure(self.placed.name, "unreachable",
                                         "the IK misses the commanded grasp by more than 1 mm / 1°"))
