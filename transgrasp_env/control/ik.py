@@ -122,7 +122,7 @@ class ArmIK:
                 if world:
                     self.limits.append(mink.CollisionAvoidanceLimit(
                         self.model, [(geoms, world)], minimum_distance_from_collisions=clearance,
-                        collision_detection_distance=clearance + 0.2))
+                        collision_detection_distance=clearance + 0.1))
         self._qadr = np.array([self.model.joint(j).qposadr[0] for j in self.joints])
 
     def clearance_violation(self, qpos: np.ndarray) -> float:
