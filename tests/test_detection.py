@@ -93,6 +93,59 @@ def test_glass_like_region_scores_high_and_opaque_like_region_low():
     del grey, hsv
 
 
+
+def _reference_ring(mask: np.ndarray) -> np.ndarray:
+    """The ring as first written: full sort of the distances, full-frame np.nonzero."""
+    area = int(np.count_nonzero(mask))
+    ys, xs = np.nonzero(mask)
+    margin = int(0.3 * max(np.ptp(ys), np.ptp(xs))) + 3
+    rows = slice(max(0, ys.min() - margin), min(mask.shape[0], ys.max() + 1 + margin))
+    cols = slice(max(0, xs.min() - margin), min(mask.shape[1], xs.max() + 1 + margin))
+    outside = (~mask[rows, cols]).astype(np.uint8)
+    distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3)
+    values = np.sort(distance[outside > 0])
+    ring = np.zeros(mask.shape, bool)
+    if values.size:
+        ring[rows, cols] = (outside > 0) & (distance <= values[min(area, values.size) - 1])
+    return ring
+
+
+@pytest.mark.parametrize("centre, r", [((100, 120), 25), ((3, 4), 12), ((316, 236), 30),
+                                       ((160, 120), 2), ((160, 120), 200)])
+def test_windowed_ring_and_scores_equal_the_full_frame_ones(centre, r):
+    from perception.detection.detector import _window_scores
+    from perception.detection.transparency import darkening, surrounding_ring
+
+    rng = np.random.default_rng(r)
+    rgb = rng.integers(0, 256, (240, 320, 3), dtype=np.uint8)
+    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    highlights = grey > 250
+    region = disc(240, 320, centre[0], centre[1], r)
+    region[rng.random(region.shape) < 0.05] = False  # ragged, holed
+    ring = surrounding_ring(region)
+    assert np.array_equal(ring, _reference_ring(region))
+    # the big window fraction forces the full-frame fallback
+    for config in (CONFIG, DetectionConfig(sd_window_fraction=1.0)):
+        full = transparency_scores(grey, hsv, highlights, region, config, ring)
+        windowed, ring_c, rows, cols = _window_scores(grey, hsv, highlights, region, config)
+        assert windowed == full
+        assert np.array_equal(ring_c, ring[rows, cols]) and not ring[~_in(rows, cols)].any()
+        assert darkening(grey[rows, cols], region[rows, cols], ring_c) == darkening(grey, region,
+                                                                                    ring)
+    from perception.detection.detector import _window_local_highlight
+    from perception.detection.transparency import local_highlight
+    for contrast in (20.0, 0.0, -1.0, 120.0):
+        config = DetectionConfig(local_highlight_contrast=contrast)
+        assert (_window_local_highlight(grey, region, config)
+                == local_highlight(grey, region, config))
+
+
+def _in(rows: slice, cols: slice) -> np.ndarray:
+    inside = np.zeros((240, 320), bool)
+    inside[rows, cols] = True
+    return inside
+
 # --- table plane ------------------------------------------------------------------------
 
 def test_tilted_plane_normal_within_two_degrees():
@@ -254,3 +307,31 @@ def test_rendered_scene_finds_glass_and_no_dark_object():
                 if obj.optical_class == "glass":
                     matched.add(i)
     assert len(matched) >= (len(glass) + 1) // 2
+
+
+def test_ransac_plane_equals_the_out_of_place_reference():
+    from perception.detection.table_plane import fit_plane_ransac
+
+    rng = np.random.default_rng(3)
+    table = np.column_stack([rng.uniform(-0.5, 0.5, (4000, 2)), np.zeros(4000)])
+    table[:, 2] = 0.9 + 0.2 * table[:, 1] + rng.normal(0, 0.003, 4000)
+    points = np.concatenate([table, rng.uniform(-0.5, 1.2, (3000, 3))])
+    config = DetectionConfig()
+    gen = np.random.default_rng(config.plane_seed)  # the reference, as first written
+    sample = points[gen.choice(len(points), config.plane_sample_points, replace=False)]
+    triples = gen.integers(0, len(sample), size=(config.plane_ransac_iterations, 3))
+    a, b, c = sample[triples[:, 0]], sample[triples[:, 1]], sample[triples[:, 2]]
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    normals = normals[norms > 1e-12] / norms[norms > 1e-12, None]
+    offsets = -np.einsum("ij,ij->i", normals, a[norms > 1e-12])
+    counts = (np.abs(sample @ normals.T + offsets) < config.plane_inlier_distance).sum(axis=0)
+    normal, offset = normals[int(np.argmax(counts))], offsets[int(np.argmax(counts))]
+    inliers = sample[np.abs(sample @ normal + offset) < config.plane_inlier_distance]
+    centre = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centre, full_matrices=False)[2][2]
+    offset = -float(normal @ centre)
+    if offset < 0:
+        normal, offset = -normal, -offset
+    got_normal, got_offset = fit_plane_ransac(points, config)
+    assert np.array_equal(got_normal, normal) and got_offset == offset

@@ -22,8 +22,9 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.table_plane import fit_table_plane
-from perception.detection.transparency import (darkening, holds_highlight, local_highlight,
-                                               see_through_fraction, surrounding_ring,
+from perception.detection.transparency import (_bounds, boundary_window, darkening,
+                                               holds_highlight, local_highlight, ring_window,
+                                               see_through_fraction,
                                                transparency_scores)
 from perception.rgbd_io import check_rgbd
 
@@ -55,22 +56,49 @@ class Detection:
 
 def make_candidate(mask: np.ndarray, scores: dict[str, float]) -> Candidate:
     """A Candidate from a full-frame bool mask: box and largest outer contour computed here."""
-    ys, xs = np.nonzero(mask)
-    if len(xs) == 0:
+    bounds = _bounds(mask)
+    if bounds is None:
         return Candidate(mask=mask, bbox=(0, 0, 0, 0), contour=np.zeros((0, 2), np.int32),
                          scores=dict(scores, area=0.0))
-    x0, y0 = int(xs.min()), int(ys.min())
-    w, h = int(xs.max()) - x0 + 1, int(ys.max()) - y0 + 1
-    crop = mask[y0:y0 + h, x0:x0 + w].astype(np.uint8)
+    y0, y1, x0, x1 = bounds
+    w, h = x1 - x0, y1 - y0
+    crop = mask[y0:y1, x0:x1].astype(np.uint8)
     contours, _ = cv2.findContours(crop, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE,
                                    offset=(x0, y0))
     contour = max(contours, key=len).reshape(-1, 2).astype(np.int32)
     return Candidate(mask=mask, bbox=(x0, y0, w, h), contour=contour,
-                     scores=dict(scores, area=float(len(xs))))
+                     scores=dict(scores, area=float(cv2.countNonZero(crop))))
 
 
 def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
     return make_candidate(hole.mask, scores)
+
+
+def _window_local_highlight(grey: np.ndarray, mask: np.ndarray, config: DetectionConfig) -> float:
+    """local_highlight(grey, mask, config), computed inside the window that holds the ring
+    (it only reads the grey values under the mask and under the ring: the same values)."""
+    if config.local_highlight_contrast <= 0:
+        return 0.0
+    rows, cols, _, ring_c = ring_window(mask)
+    return local_highlight(grey[rows, cols], mask[rows, cols], config, ring_c)
+
+
+def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cut: np.ndarray,
+                   config: DetectionConfig) -> tuple[dict[str, float], np.ndarray, slice, slice]:
+    """transparency_scores of `cut` computed inside the window that holds its ring (the
+    same values as on the full frame: every crop the scores take, the cut's box grown by
+    the boundary window or the highlight dilation, lies inside that window, or is clipped
+    by the image where the window is); the ring inside the window and the window."""
+    rows, cols, margin, ring_c = ring_window(cut)
+    cut_c = cut[rows, cols]
+    side = boundary_window(int(np.count_nonzero(cut_c)), config)
+    if margin < max(side, config.highlight_dilation):  # never with the default config
+        ring = np.zeros(cut.shape, bool)
+        ring[rows, cols] = ring_c
+        return transparency_scores(grey, hsv, highlights, cut, config, ring), ring_c, rows, cols
+    scores = transparency_scores(grey[rows, cols], hsv[rows, cols], highlights[rows, cols],
+                                 cut_c, config, ring_c)
+    return scores, ring_c, rows, cols
 
 
 def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
@@ -86,7 +114,7 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     lit: list[DepthHole] = []
     for hole in holes:
         if (holds_highlight(highlights, hole.mask, config)
-                or local_highlight(grey, hole.mask, config)):
+                or _window_local_highlight(grey, hole.mask, config)):
             lit.append(hole)
         else:
             rejected.append((_hole_candidate(hole, highlight=0.0,
@@ -112,15 +140,14 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
     for hole, cut in pieces:
-        ring = surrounding_ring(cut)
-        scores = transparency_scores(grey, hsv, highlights, cut, config, ring)
+        scores, ring_c, rows, cols = _window_scores(grey, hsv, highlights, cut, config)
         scores["highlight_threshold"] = float(threshold)
         reason = None
         score = scores["transparency"]
         if score <= config.transparency_threshold:
             reason = f"score {score:.2f} <= {config.transparency_threshold}"
         if config.see_through:
-            dark = darkening(grey, cut, ring)
+            dark = darkening(grey[rows, cols], cut[rows, cols], ring_c)
             scores["darkening"] = dark
             if plane is None:
                 fraction, count = 0.0, 0
@@ -152,7 +179,9 @@ def _detect_lysenkov(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
     rejected: list[tuple[Candidate, str]] = []
     on_table: list[DepthHole] = []
     for hole in holes:
-        ys, xs = np.nonzero(hole.mask)
+        x0, y0, w, h = hole.bbox
+        ys, xs = np.nonzero(hole.mask[y0:y0 + h, x0:x0 + w])
+        ys, xs = ys + y0, xs + x0  # the same pixels, in the same order, as on the full frame
         if plane is not None and plane.contains_pixel(float(xs.mean()), float(ys.mean()), K):
             on_table.append(hole)
         else:

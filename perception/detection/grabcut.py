@@ -54,8 +54,9 @@ def grabcut_region(rgb: np.ndarray, region: np.ndarray, bbox: tuple[int, int, in
     crop_region = region[y0:y1, x0:x1]
     trimap = seed_trimap(crop_region, seeding, config)
     out = np.zeros(region.shape, bool)
-    has_fg = np.isin(trimap, (cv2.GC_FGD, cv2.GC_PR_FGD)).any()
-    has_bg = np.isin(trimap, (cv2.GC_BGD, cv2.GC_PR_BGD)).any()
+    # labels: GC_BGD 0, GC_FGD 1, GC_PR_BGD 2, GC_PR_FGD 3 -> foreground iff odd
+    odd = cv2.countNonZero(trimap & 1)
+    has_fg, has_bg = odd > 0, odd < trimap.size
     if not (has_fg and has_bg):  # GrabCut needs both to fit its colour models
         out[y0:y1, x0:x1] = crop_region
         return out

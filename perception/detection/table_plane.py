@@ -71,7 +71,12 @@ def fit_plane_ransac(points: np.ndarray, config: DetectionConfig) -> tuple[np.nd
         return None
     normals = normals[good] / norms[good, None]
     offsets = -np.einsum("ij,ij->i", normals, a[good])
-    counts = (np.abs(sample @ normals.T + offsets) < config.plane_inlier_distance).sum(axis=0)
+    # |sample @ normals.T + offsets| < tol, counted per hypothesis: in place (one full-size
+    # buffer instead of four temporaries); the same matmul call, so bit-identical distances
+    distances = np.matmul(sample, normals.T)
+    np.add(distances, offsets, out=distances)
+    np.abs(distances, out=distances)
+    counts = np.count_nonzero(distances < config.plane_inlier_distance, axis=0)
     best = int(np.argmax(counts))
     normal, offset = normals[best], offsets[best]
     inliers = sample[np.abs(sample @ normal + offset) < config.plane_inlier_distance]

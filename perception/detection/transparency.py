@@ -19,26 +19,66 @@ import numpy as np
 from perception.detection.config import DetectionConfig
 
 
-def _crop(mask: np.ndarray, margin: int) -> tuple[slice, slice]:
+def _bounds(mask: np.ndarray) -> tuple[int, int, int, int] | None:
+    """(y0, y1, x0, x1) of the True pixels of a 2-D bool mask (exclusive ends); None if none.
+    cv2.boundingRect scans in C: far cheaper than np.nonzero on a full frame."""
+    if mask.dtype == np.bool_ and mask.ndim == 2:
+        x, y, w, h = cv2.boundingRect(mask.view(np.uint8))
+        if w == 0:
+            return None
+        return y, y + h, x, x + w
     ys, xs = np.nonzero(mask)
-    return (slice(max(0, ys.min() - margin), min(mask.shape[0], ys.max() + 1 + margin)),
-            slice(max(0, xs.min() - margin), min(mask.shape[1], xs.max() + 1 + margin)))
+    if len(ys) == 0:
+        return None
+    return int(ys.min()), int(ys.max()) + 1, int(xs.min()), int(xs.max()) + 1
+
+
+def _crop(mask: np.ndarray, margin: int) -> tuple[slice, slice]:
+    bounds = _bounds(mask)
+    if bounds is None:  # as before: an empty mask has no crop
+        ys, xs = np.nonzero(mask)
+        ys.min(), xs.min()
+    y0, y1, x0, x1 = bounds
+    return (slice(max(0, y0 - margin), min(mask.shape[0], y1 + margin)),
+            slice(max(0, x0 - margin), min(mask.shape[1], x1 + margin)))
+
+
+def _masked(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """values[mask] (same elements, same order), indexing only the mask's bounding box."""
+    bounds = _bounds(mask) if mask.dtype == np.bool_ else None
+    if bounds is None:
+        return values[mask]
+    y0, y1, x0, x1 = bounds
+    return values[y0:y1, x0:x1][mask[y0:y1, x0:x1]]
+
+
+def ring_window(mask: np.ndarray) -> tuple[slice, slice, int, np.ndarray]:
+    """(rows, cols, margin, ring): the window around `mask` that holds its surrounding ring
+    (the mask's box grown by `margin`, clipped to the image) and the ring inside it."""
+    bounds = _bounds(mask)
+    if bounds is None:  # as before: np.ptp of nothing raises
+        np.ptp(np.nonzero(mask)[0])
+    y0, y1, x0, x1 = bounds
+    margin = int(0.3 * max(y1 - 1 - y0, x1 - 1 - x0)) + 3  # equal-area ring of a disc: 0.21 D
+    rows = slice(max(0, y0 - margin), min(mask.shape[0], y1 + margin))
+    cols = slice(max(0, x0 - margin), min(mask.shape[1], x1 + margin))
+    inside = mask[rows, cols]
+    area = int(np.count_nonzero(inside))
+    outside = (~inside).astype(np.uint8)
+    distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3)
+    values = distance[outside > 0]
+    if values.size == 0:
+        return rows, cols, margin, np.zeros(inside.shape, bool)
+    k = min(area, values.size) - 1  # the k-th smallest distance (as a full sort gives it)
+    width = np.partition(values, k)[k]
+    return rows, cols, margin, (outside > 0) & (distance <= width)
 
 
 def surrounding_ring(mask: np.ndarray) -> np.ndarray:
     """Pixels just outside `mask` (same shape), as many as the mask holds where possible."""
-    area = int(np.count_nonzero(mask))
-    ys, xs = np.nonzero(mask)
-    margin = int(0.3 * max(np.ptp(ys), np.ptp(xs))) + 3  # equal-area ring of a disc: 0.21 D
-    rows, cols = _crop(mask, margin)
-    outside = (~mask[rows, cols]).astype(np.uint8)
-    distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3)
-    values = np.sort(distance[outside > 0])
+    rows, cols, _, window = ring_window(mask)
     ring = np.zeros(mask.shape, bool)
-    if values.size == 0:
-        return ring
-    width = values[min(area, values.size) - 1]
-    ring[rows, cols] = (outside > 0) & (distance <= width)
+    ring[rows, cols] = window
     return ring
 
 
@@ -55,8 +95,9 @@ def colour_similarity(hsv: np.ndarray, mask: np.ndarray, config: DetectionConfig
     ring = surrounding_ring(mask) if ring is None else ring
     if not ring.any():
         return 0.0
-    inside = hue_histogram(hsv[..., 0][mask], config.hue_bins)
-    around = hue_histogram(hsv[..., 0][ring], config.hue_bins)
+    hue = hsv[..., 0]
+    inside = hue_histogram(_masked(hue, mask), config.hue_bins)
+    around = hue_histogram(_masked(hue, ring), config.hue_bins)
     return float(np.clip(1.0 - np.linalg.norm(inside - around), 0.0, 1.0))
 
 
@@ -69,7 +110,8 @@ def boundary_window(area: int, config: DetectionConfig) -> int:
 def boundary_consistency(grey: np.ndarray, mask: np.ndarray,
                          config: DetectionConfig) -> tuple[float, float]:
     """(SD, s): s = mean grey std in small windows along the boundary, SD = (cap - s)/cap."""
-    area = int(np.count_nonzero(mask))
+    rows, cols = _crop(mask, 0)
+    area = int(np.count_nonzero(mask[rows, cols]))
     side = boundary_window(area, config)
     rows, cols = _crop(mask, side)
     sub_mask = mask[rows, cols].astype(np.uint8)
@@ -102,12 +144,12 @@ def local_highlight(grey: np.ndarray, mask: np.ndarray, config: DetectionConfig,
     if config.local_highlight_contrast <= 0:
         return 0.0
     ring = surrounding_ring(mask) if ring is None else ring
-    values = grey[mask]
+    values = _masked(grey, mask)
     if not ring.any() or values.size == 0:
         return 0.0
     count = min(values.size, config.local_highlight_pixels)
     brightest = np.partition(values, values.size - count)[values.size - count:].mean()
-    return float(brightest - np.median(grey[ring]) >= config.local_highlight_contrast)
+    return float(brightest - np.median(_masked(grey, ring)) >= config.local_highlight_contrast)
 
 
 def transparency_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray,
@@ -149,4 +191,4 @@ def darkening(grey: np.ndarray, mask: np.ndarray, ring: np.ndarray | None = None
     ring = surrounding_ring(mask) if ring is None else ring
     if not ring.any() or not mask.any():
         return 0.0
-    return float(grey[ring].mean() - grey[mask].mean())
+    return float(_masked(grey, ring).mean() - _masked(grey, mask).mean())
