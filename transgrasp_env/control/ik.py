@@ -8,6 +8,7 @@ from functools import cache
 import mink
 import mujoco
 import numpy as np
+import qpsolvers
 
 from transgrasp_env.errors import TransGraspError
 from transgrasp_env.pr2.derive import urdf_joint_velocities
@@ -95,17 +96,17 @@ class ArmIK:
         self.configuration.update_from_keyframe(HOME_KEYFRAME)
         self.joints = (TORSO_JOINT, *arm_joints(side))
         active = {self.model.joint(j).dofadr[0] for j in self.joints}
-        frozen = [d for d in range(self.model.nv) if d not in active]
         torso = self.model.joint(TORSO_JOINT).dofadr[0]
         self.frame_task = mink.FrameTask(self.frame, "site", position_cost=1.0,
                                          orientation_cost=0.5, lm_damping=1e-3)
         self.posture_task = mink.PostureTask(self.model, cost=1e-3)
         self.posture_task.set_target_from_configuration(self.configuration)
         # with the torso free (reaching) or held (moving the arm at a fixed height): the
-        # posture task would otherwise slide the torso down while the arm compensates
-        self._constraints = {True: [mink.DofFreezingTask(self.model, dof_indices=frozen)],
-                             False: [mink.DofFreezingTask(self.model,
-                                                          dof_indices=sorted(frozen + [torso]))]}
+        # posture task would otherwise slide the torso down while the arm compensates.
+        # Frozen DOFs are left out of the QP (exactly what freezing them would give), so
+        # daqp solves for 7 or 8 velocities instead of 29 with 21 equality constraints.
+        self._active = {True: np.array(sorted(active)),
+                        False: np.array(sorted(active - {torso}))}
         velocities = urdf_joint_velocities()
         prefix = "r_" if side == "right" else "l_"
         self.limits: list[mink.Limit] = [
@@ -159,9 +160,16 @@ class ArmIK:
         """One control step from robot configuration `qpos` toward `target` (world 4×4)."""
         self.configuration.update(qpos)
         self.frame_task.set_target(mink.SE3.from_matrix(target))
-        velocity = mink.solve_ik(self.configuration, [self.frame_task, self.posture_task],
-                                 self.dt, "daqp", limits=self.limits,
-                                 constraints=self._constraints[move_torso])
+        problem = mink.build_ik(self.configuration, [self.frame_task, self.posture_task],
+                                self.dt, limits=self.limits)
+        active = self._active[move_torso]
+        G = None if problem.G is None else problem.G[:, active]
+        solution = qpsolvers.solve_qp(problem.P[np.ix_(active, active)], problem.q[active], G,
+                                      problem.h, solver="daqp")
+        if solution is None:
+            raise mink.NoSolutionFound("daqp")
+        velocity = np.zeros(self.model.nv)
+        velocity[active] = solution / self.dt
         self.configuration.integrate_inplace(velocity, self.dt)
         return self.configuration.q.copy()
 
