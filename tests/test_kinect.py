@@ -155,3 +155,26 @@ def test_bad_sensor_settings_are_refused_with_a_clear_error(far_scenes) -> None:
         dataclasses.replace(KinectConfig(), glass_hole=1.5)
     with KinectSensor(scene, *SMALL) as sensor, pytest.raises(TypeError, match="Generator"):
         sensor.capture(mujoco.MjData(scene.model), rng=7)
+
+
+@pytest.mark.parametrize("head_tilt", [-0.4, 0.3, 0.41, 0.6])
+def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt: float) -> None:
+    """The lit pass skips the skybox only when the floor fills the view; check at the horizon."""
+    from transgrasp_env.sensors.render_passes import PassRenderer
+
+    scene = far_scenes[0]
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    data.joint("head_tilt_joint").qpos[0] = head_tilt
+    mujoco.mj_forward(scene.model, data)
+    renderer = PassRenderer(scene.model, scene.model.camera(HEAD_CAMERA).id, *SMALL)
+    try:
+        skipped = not renderer._sky_in_view(data)
+        with_rule = renderer.render(data).rgb
+        renderer._has_floor = False  # never skip: the reference picture
+        assert renderer._sky_in_view(data)
+        always_sky = renderer.render(data).rgb
+    finally:
+        renderer.close()
+    assert skipped == (head_tilt > 0.41)  # looking up to the horizon the sky is drawn
+    np.testing.assert_array_equal(with_rule, always_sky)
