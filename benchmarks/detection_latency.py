@@ -22,7 +22,7 @@ from transgrasp_env import build_scene  # noqa: E402
 from transgrasp_env.sensors import KinectSensor  # noqa: E402
 
 TARGET_MS = 100.0
-STAGES = ("candidates", "highlights", "plane", "grabcut", "classification", "total")
+STAGES = ("candidates", "plane", "split", "highlights", "grabcut", "classification", "total")
 
 
 def render(seed: int):

@@ -1,8 +1,10 @@
 """Regenerates the README's pictures: one object of each optical class as the head Kinect
-sees it (colour | ideal depth | sensor depth, holes in red), and a grasp seen from outside.
+sees it (colour | ideal depth | sensor depth, holes in red), both detection methods on one
+held-out scene of the Table 6.1 experiment, and a grasp seen from outside.
 
 Run: python docs/make_figures.py
-(writes docs/kinect_<class>.png, docs/kinect_frame.png and docs/grasp.gif)
+(writes docs/kinect_<class>.png, docs/kinect_frame.png, docs/detection.png and
+docs/grasp.gif)
 """
 
 from __future__ import annotations
@@ -14,7 +16,9 @@ import imageio.v3 as iio
 import mujoco
 import numpy as np
 
+from perception import detect, overlay_picture
 from transgrasp_env import build_scene
+from transgrasp_env.experiments.detection_eval import DetectionEvalConfig, eval_frame
 from transgrasp_env.sensors import KinectSensor
 from transgrasp_env.control import run_grasp
 from transgrasp_env.sensors.preview import frame_picture, object_picture
@@ -45,6 +49,19 @@ def grasp_video(path: Path, seed: int = 1, target: str = "goblet_a") -> None:
     print(f"wrote {path}: {len(frames)} frames, grasp {'succeeded' if outcome.success else outcome.reason}")
 
 
+def detection_picture(path: Path, seed: int = 1002) -> None:
+    """Sensor depth (holes red) | thesis method | Lysenkov baseline on one held-out scene:
+    accepted silhouettes green, rejected ones thin red (the thesis's Fig. 6.3 style)."""
+    frame, _ = eval_frame(seed, DetectionEvalConfig())
+    holes = frame.rgb.copy()
+    holes[np.isnan(frame.depth)] = (220, 40, 40)
+    panels = [holes] + [overlay_picture(frame.rgb, detect(frame.rgb, frame.depth, frame.K,
+                                                          method=method))
+                        for method in ("thesis", "lysenkov")]
+    iio.imwrite(path, np.hstack(panels)[::2, ::2])
+    print(f"wrote {path}")
+
+
 def main() -> None:
     scene = build_scene(7, objects=["goblet_b"],
                         distractors=["black_mug", "steel_can", "white_mug"],
@@ -59,6 +76,7 @@ def main() -> None:
         path = DOCS / f"kinect_{optical_class}.png"
         iio.imwrite(path, object_picture(frame, names.index(name)))
         print(f"wrote {path}")
+    detection_picture(DOCS / "detection.png")
     grasp_video(DOCS / "grasp.gif")
 
 

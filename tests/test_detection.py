@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import cv2
@@ -13,6 +14,7 @@ from perception import (METHODS, Detection, DetectionConfig, detect, detection_t
 from perception.detection.candidates import depth_holes
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask, perimeter_curve
+from perception.detection.hole_split import split_holes
 from perception.detection.table_plane import fit_table_plane
 from perception.detection.transparency import (darkening, see_through_fraction,
                                                transparency_scores)
@@ -135,10 +137,16 @@ def test_windowed_ring_and_scores_equal_the_full_frame_ones(centre, r):
                                                                                     ring)
     from perception.detection.detector import _window_local_highlight
     from perception.detection.transparency import local_highlight
+    everywhere = np.ones(region.shape, bool)
+    left_half = np.indices(region.shape)[1] < centre[0]
     for contrast in (20.0, 0.0, -1.0, 120.0):
         config = DetectionConfig(local_highlight_contrast=contrast)
-        assert (_window_local_highlight(grey, region, config)
+        assert (_window_local_highlight(grey, region, everywhere, config)
                 == local_highlight(grey, region, config))
+        # only the ring's pixels with a depth reading set the reference (if enough of them)
+        read = ring & left_half
+        expected = local_highlight(grey, region, config, read if read.sum() >= 20 else ring)
+        assert _window_local_highlight(grey, region, left_half, config) == expected
 
 
 def _in(rows: slice, cols: slice) -> np.ndarray:
@@ -207,10 +215,69 @@ def test_hole_is_accepted_only_when_its_readings_lie_on_the_table(above_table, a
     observed = depth.copy()
     observed[region] = np.nan
     observed[islands] = depth[islands] - above_table
-    result = detect(rgb, observed, K)
+    # hole splitting off: it would cut the raised readings' surroundings away before the
+    # see-through test sees them (tested below)
+    no_split = dataclasses.replace(CONFIG, split_surface_height=0.0)
+    result = detect(rgb, observed, K, config=no_split)
     assert len(result.candidates) == accepted
     scores = (result.candidates or [c for c, _ in result.rejected])[0].scores
     assert "see_through" in scores and "darkening" in scores
+
+
+def _glass_beside(neighbour: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A glass disc touching a dark or a metal one, both without depth: rgb, depth, masks.
+
+    The glass shows the table through it (slightly dimmed) with a glint; the dark disc is
+    black; the metal one is bright, with readings 8 cm above the table around a no-reading
+    stripe where it mirrors the projector.
+    """
+    depth, _, _ = _plane_depth()
+    rgb = textured_background()
+    glass, other = disc(240, 320, 140, 120, 22), disc(240, 320, 183, 120, 22)
+    rgb[glass] = (rgb[glass] * 0.85).astype(np.uint8)
+    rgb[disc(240, 320, 135, 112, 2)] = 255
+    observed = depth.copy()
+    observed[glass] = np.nan
+    if neighbour == "dark":
+        rgb[other] = 25
+        observed[other] = np.nan
+    else:
+        rgb[other & ~glass] = 245
+        observed[other] = depth[other] - 0.08
+        observed[other & (np.abs(np.indices(other.shape)[1] - 175) < 10)] = np.nan
+    return rgb, observed, glass & ~other, other & ~glass
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> float:
+    return np.count_nonzero(a & b) / np.count_nonzero(a | b)
+
+
+@pytest.mark.parametrize("neighbour", ["dark", "metal"])
+def test_a_shared_hole_is_cut_where_the_glass_ends(neighbour: str) -> None:
+    rgb, depth, glass, other = _glass_beside(neighbour)
+    holes = depth_holes(depth, CONFIG, CONFIG.min_area, CONFIG.min_contour_points)
+    assert len(holes) == 1 and _iou(holes[0].mask, glass) < 0.7  # one hole for both
+    plane = fit_table_plane(depth, K, CONFIG)
+    pieces = split_holes(holes, rgb, plane.height_map(depth, K), CONFIG)
+    best = max(pieces, key=lambda piece: _iou(piece.mask, glass))
+    assert _iou(best.mask, glass) > 0.8
+    assert all(np.count_nonzero(p.mask & other) < 0.1 * np.count_nonzero(other) for p in pieces)
+    # and the whole method now finds the glass, which it misses without the split
+    assert any(_iou(c.mask, glass) >= 0.5 for c in detect(rgb, depth, K).candidates)
+    unsplit = dataclasses.replace(CONFIG, split_lightness=0.0, split_surface_height=0.0)
+    assert not any(_iou(c.mask, glass) >= 0.5
+                   for c in detect(rgb, depth, K, config=unsplit).candidates)
+
+
+def test_a_glass_hole_alone_is_not_split() -> None:
+    depth, _, _ = _plane_depth()
+    rgb = textured_background()
+    glass = disc(240, 320, 160, 120, 25)
+    rgb[glass] = (rgb[glass] * 0.85).astype(np.uint8)
+    depth[glass] = np.nan
+    holes = depth_holes(depth, CONFIG, CONFIG.min_area)
+    plane = fit_table_plane(depth, K, CONFIG)
+    assert split_holes(holes, rgb, plane.height_map(depth, K), CONFIG) == holes
 
 
 def test_see_through_config_is_validated():
@@ -218,6 +285,10 @@ def test_see_through_config_is_validated():
         DetectionConfig(min_see_through=1.5)
     with pytest.raises(ValueError, match="thesis_seeding"):
         DetectionConfig(thesis_seeding="magic")
+    with pytest.raises(ValueError, match="split_median_px"):
+        DetectionConfig(split_median_px=4)
+    with pytest.raises(ValueError, match="split_min_fraction"):
+        DetectionConfig(split_min_fraction=-0.1)
 
 
 # --- GrabCut ----------------------------------------------------------------------------

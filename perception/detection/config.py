@@ -30,7 +30,8 @@ class DetectionConfig:
     - `local_highlight_contrast`: in the simulated frames ~17 % of glass objects have no
       pixel the global curve threshold calls a highlight (their lamp glint does not
       saturate), so HL is also 1 when the region's 5 brightest pixels outshine the median of
-      the surrounding ring by 20 grey levels. Dark (absorber) regions never do.
+      the surrounding ring's pixels that have depth (the table; not a dark neighbour) by 10
+      grey levels (20 before hole splitting). Dark (absorber) regions never do.
     - `highlight_min_threshold`: the curve scan stops at 200 so that a flat-topped curve
       never makes the table itself a highlight.
     - `grabcut_max_pixels`: crops above 5000 px are cut at reduced resolution (speed; same
@@ -44,6 +45,18 @@ class DetectionConfig:
       piece of the cut a candidate (recall 0.43 vs 0.56); cutting holes at necks found by
       erosion (no recall gain, many more fragments).
     - `transparency_threshold` 0.6 -> 0.4 (CHANGED), see its field.
+    - hole splitting (ADDED, `split_*`, `hole_split.py`): a glass hole that runs into a
+      dark or metal neighbour's hole is cut where the colour stops looking like the table
+      or where the nearer readings are another object's surface. Tuning seeds 0-29:
+      recall 0.59 -> 0.74 with the same precision.
+    - GrabCut may only grow a hole (CHANGED): the thesis method's silhouette is the cut
+      united with its (split) hole, so that GrabCut adds the glass rims without eating into
+      the hole (on the tuning seeds it shrank 7 of 140 glass silhouettes below IoU 0.5):
+      recall 0.74 -> 0.81.
+    - touching silhouettes are joined (ADDED): the sensor breaks some glass holes in two
+      (a goblet's bowl and base); GrabCut grows both pieces to the same rims, and two
+      accepted silhouettes within 3 px of each other become one candidate. Tuning seeds
+      0-59, all changes together: recall 0.57 -> 0.81, precision 0.89 -> 0.88.
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
       the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
       on the table plane behind it, while readings on steel or dark objects lie on their
@@ -65,9 +78,15 @@ class DetectionConfig:
     # --- highlights --------------------------------------------------------------------
     highlight_residual_jump: float = 500.0  # thesis code: residual jump > 500
     highlight_min_threshold: int = 200  # CHANGED: a highlight is never darker than this
-    local_highlight_contrast: float = 20.0  # CHANGED: or brightest px >= ring median + 20
+    local_highlight_contrast: float = 10.0  # CHANGED: or brightest px >= ring median + 10
     local_highlight_pixels: int = 5  # how many brightest pixels that takes (their mean)
     highlight_dilation: int = 3  # px: highlights on a glass rim lie just outside the hole
+
+    # --- hole splitting (ADDED) --------------------------------------------------------
+    split_lightness: float = 80.0  # ADDED: Lab lightness off the table's by more: opaque
+    split_median_px: int = 5  # ADDED: median filter (odd px) on that difference
+    split_surface_height: float = 0.04  # ADDED: m above the table: a reading on an object
+    split_min_fraction: float = 0.1  # ADDED: split only when this much of a hole is opaque
 
     # --- GrabCut -------------------------------------------------------------------------
     grabcut_iterations: int = 2  # thesis code
@@ -114,6 +133,11 @@ class DetectionConfig:
         if self.thesis_seeding not in ("thesis", "lysenkov"):
             raise ValueError("DetectionConfig.thesis_seeding must be 'thesis' or 'lysenkov', "
                              f"got {self.thesis_seeding!r}")
+        if self.split_median_px < 1 or self.split_median_px % 2 == 0:
+            raise ValueError("DetectionConfig.split_median_px must be an odd number >= 1, "
+                             f"got {self.split_median_px}")
+        if not 0 <= self.split_min_fraction <= 1:
+            raise ValueError("DetectionConfig.split_min_fraction must be in 0..1")
         if not 0 <= self.min_see_through <= 1:
             raise ValueError("DetectionConfig.min_see_through must be in 0..1")
         if self.see_through_tolerance <= 0:

@@ -1,10 +1,11 @@
 """Transparent-object detection on one RGB-D frame: the thesis's method and Lysenkov's.
 
-thesis   : depth holes -> keep those holding a highlight -> GrabCut (CHANGED: eroded
-           hole definite FG, hole probable FG, dilated ring probable BG, so GrabCut can
-           also shrink a hole) -> transparency score (CS, SD, HL) > threshold, and (ADDED) the
-           depth readings inside lie on the table plane (see-through) and the silhouette
-           is not much darker than its surroundings.
+thesis   : depth holes -> (ADDED) opaque neighbours cut off each hole -> keep those
+           holding a highlight -> GrabCut (CHANGED: eroded hole definite FG, hole probable
+           FG, dilated ring probable BG; the silhouette is the cut united with the hole) ->
+           transparency score (CS, SD, HL) > threshold, and (ADDED) the depth readings
+           inside lie on the table plane (see-through) and the silhouette is not much
+           darker than its surroundings.
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -17,10 +18,11 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from perception.detection.candidates import DepthHole, depth_holes
+from perception.detection.candidates import DepthHole, depth_holes, invalid_depth_mask
 from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
+from perception.detection.hole_split import split_holes
 from perception.detection.table_plane import fit_table_plane
 from perception.detection.transparency import (_bounds, boundary_window, darkening,
                                                holds_highlight, local_highlight, ring_window,
@@ -74,13 +76,17 @@ def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
     return make_candidate(hole.mask, scores)
 
 
-def _window_local_highlight(grey: np.ndarray, mask: np.ndarray, config: DetectionConfig) -> float:
-    """local_highlight(grey, mask, config), computed inside the window that holds the ring
-    (it only reads the grey values under the mask and under the ring: the same values)."""
+def _window_local_highlight(grey: np.ndarray, mask: np.ndarray, readings: np.ndarray,
+                            config: DetectionConfig) -> float:
+    """local_highlight(grey, mask, config) against the ring's pixels that have a depth
+    reading (the table, not a dark neighbour without depth that would make any table pixel
+    a "highlight"), computed inside the window that holds the ring."""
     if config.local_highlight_contrast <= 0:
         return 0.0
     rows, cols, _, ring_c = ring_window(mask)
-    return local_highlight(grey[rows, cols], mask[rows, cols], config, ring_c)
+    read = ring_c & readings[rows, cols]
+    return local_highlight(grey[rows, cols], mask[rows, cols], config,
+                           read if np.count_nonzero(read) >= 20 else ring_c)
 
 
 def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cut: np.ndarray,
@@ -108,13 +114,23 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     timings["candidates"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
+    plane = fit_table_plane(depth, K, config) if holes else None
+    timings["plane"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    height = plane.height_map(depth, K) if plane is not None else None
+    holes = split_holes(holes, rgb, height, config)
+    timings["split"] = time.perf_counter() - clock
+
+    clock = time.perf_counter()
     grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
+    readings = ~invalid_depth_mask(depth)
     highlights, threshold = highlight_mask(grey, config)
     rejected: list[tuple[Candidate, str]] = []
     lit: list[DepthHole] = []
     for hole in holes:
         if (holds_highlight(highlights, hole.mask, config)
-                or _window_local_highlight(grey, hole.mask, config)):
+                or _window_local_highlight(grey, hole.mask, readings, config)):
             lit.append(hole)
         else:
             rejected.append((_hole_candidate(hole, highlight=0.0,
@@ -123,18 +139,10 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     timings["highlights"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config) for hole in lit]
-    pieces: list[tuple[DepthHole, np.ndarray]] = []
-    for hole, cut in zip(lit, cuts):
-        if cut.any():
-            pieces.append((hole, cut))
-        else:
-            rejected.append((_hole_candidate(hole), "empty after GrabCut"))
+    # GrabCut may grow a hole (to the glass rims), never shrink it
+    pieces = [(hole, grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config)
+               | hole.mask) for hole in lit]
     timings["grabcut"] = time.perf_counter() - clock
-
-    clock = time.perf_counter()
-    plane = fit_table_plane(depth, K, config) if (config.see_through and pieces) else None
-    timings["plane"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
@@ -164,8 +172,41 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
             accepted.append(candidate)
         else:
             rejected.append((candidate, reason))
+    accepted = _joined_when_touching(accepted)
     timings["classification"] = time.perf_counter() - clock
     return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+
+
+def _joined_when_touching(candidates: list[Candidate]) -> list[Candidate]:
+    """Accepted silhouettes that touch joined into one: GrabCut grows each piece of a glass
+    object whose hole the sensor broke (a goblet's bowl and base) out to the same rims."""
+    grown = [cv2.dilate(c.mask.astype(np.uint8), _JOIN_KERNEL) > 0 for c in candidates]
+    group = list(range(len(candidates)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i in range(len(candidates)):
+        for j in range(i + 1, len(candidates)):
+            if root(i) != root(j) and np.any(grown[i] & candidates[j].mask):
+                group[root(j)] = root(i)
+    members: dict[int, list[Candidate]] = {}
+    for i, candidate in enumerate(candidates):
+        members.setdefault(root(i), []).append(candidate)
+    out = []
+    for joined in members.values():
+        if len(joined) == 1:
+            out.append(joined[0])
+            continue
+        largest = max(joined, key=lambda c: c.area)
+        out.append(make_candidate(np.logical_or.reduce([c.mask for c in joined]),
+                                  dict(largest.scores, pieces=float(len(joined)))))
+    return out
+
+
+_JOIN_KERNEL = np.ones((7, 7), np.uint8)  # pieces within 3 px of each other touch
 
 
 def _detect_lysenkov(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,

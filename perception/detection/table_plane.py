@@ -29,6 +29,16 @@ class TablePlane:
         """(N, 3) camera points -> (N, 2) plane coordinates."""
         return points @ self.basis.T
 
+    def height_map(self, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
+        """(H, W) float32 height of every reading above the plane (towards the camera), m;
+        NaN where there is no reading."""
+        rows, cols = np.indices(depth.shape, dtype=np.float32)
+        z = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(np.float32)
+        x = (cols - np.float32(K[0, 2])) * (z / np.float32(K[0, 0]))
+        y = (rows - np.float32(K[1, 2])) * (z / np.float32(K[1, 1]))
+        n = self.normal.astype(np.float32)
+        return n[0] * x + n[1] * y + n[2] * z + np.float32(self.offset)
+
     def contains_pixel(self, u: float, v: float, K: np.ndarray) -> bool:
         """Whether the viewing ray through pixel (u, v) meets the plane inside the hull."""
         ray = np.linalg.solve(K, np.array([u, v, 1.0]))

@@ -120,7 +120,8 @@ def _scene_for(seed: int, config: DetectionEvalConfig):
                        distance_range=band), band
 
 
-def _frame_for(seed: int, config: DetectionEvalConfig) -> tuple[KinectFrame, tuple]:
+def eval_frame(seed: int, config: DetectionEvalConfig) -> tuple[KinectFrame, tuple]:
+    """The Kinect frame of the experiment's scene `seed`, and its distance band (m)."""
     scene, band = _scene_for(seed, config)
     data = mujoco.MjData(scene.model)
     scene.reset(data)
@@ -134,7 +135,7 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
     A seed whose objects cannot all be placed is recorded as skipped, with the reason.
     """
     try:
-        frame, band = _frame_for(seed, config)
+        frame, band = eval_frame(seed, config)
     except SceneError as exc:
         return {"seed": seed, "skipped": str(exc), "methods": {m: {} for m in config.methods}}
     truth = frame.ground_truth
