@@ -1,7 +1,10 @@
 """Grasp-controller timing: one IK solve per control step, and a whole grasp episode.
 
 Run: python benchmarks/control_speed.py
-Prints markdown tables. Targets (issue 5): IK solve per control step <= 0.2 ms.
+Prints markdown tables. Targets (issue 5): IK solve per control step <= 0.2 ms. The
+reference row, in the same run, is what a plain mink user writes for the same tasks and
+limits: `mink.solve_ik` with ConfigurationLimit, VelocityLimit and the same collision
+limits as QP rows, over all of the robot's joints.
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ from __future__ import annotations
 import time
 
 import transgrasp_env  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
+import mink
 import mujoco
 import numpy as np
 
@@ -36,18 +40,40 @@ def ik_step_ms(ik: ArmIK, steps: int = 400) -> float:
     return 1e3 * float(np.median(times[20:]))
 
 
+class PlainMinkIK:
+    """The reference: ArmIK's tasks and limits through mink.solve_ik, nothing left out."""
+
+    def __init__(self, ik: ArmIK) -> None:
+        self.model, self._ik = ik.model, ik
+        self._limits = [mink.ConfigurationLimit(ik.model),
+                        mink.VelocityLimit(ik.model, ik.bounds.velocities), *ik.limits]
+
+    def step(self, q: np.ndarray, target: np.ndarray) -> np.ndarray:
+        ik = self._ik
+        ik.configuration.update(q)
+        ik.frame_task.set_target(mink.SE3.from_matrix(target))
+        velocity = mink.solve_ik(ik.configuration, [ik.frame_task, ik.posture_task], ik.dt,
+                                 solver="daqp", limits=self._limits)
+        ik.configuration.integrate_inplace(velocity, ik.dt)
+        return ik.configuration.q.copy()
+
+
 def main() -> None:
     scene = build_scene(1)
     data = mujoco.MjData(scene.model)
     scene.reset(data)
     others = other_objects(scene.model, data, scene.objects, scene.objects[0].name)
     obstacles = tuple((xy[0], xy[1], r, top) for xy, r, top in others)
-    rows = [("torso + right arm, table clearance only", ArmIK(scene.table)),
-            (f"same, plus {len(obstacles)} object obstacles", ArmIK(scene.table, obstacles=obstacles))]
-    print("| IK (mink + daqp), per control step | median ms | target |")
-    print("| --- | ---: | ---: |")
-    for label, ik in rows:
-        print(f"| {label} | {ik_step_ms(ik):.3f} | <= {IK_TARGET_MS} |")
+    table_only = ArmIK(scene.table)
+    rows = [("reference: plain mink.solve_ik, same tasks and limits", PlainMinkIK(table_only)),
+            ("ArmIK: torso + right arm, table clearance only", table_only),
+            (f"ArmIK: same, plus {len(obstacles)} object obstacles",
+             ArmIK(scene.table, obstacles=obstacles))]
+    timings = [(label, ik_step_ms(ik)) for label, ik in rows]
+    print("| IK (mink + daqp), per control step | median ms | vs reference | target |")
+    print("| --- | ---: | ---: | ---: |")
+    for label, ms in timings:
+        print(f"| {label} | {ms:.3f} | {ms / timings[0][1]:.2f} | <= {IK_TARGET_MS} |")
 
     print("\n| grasp episode (seed 1, ground-truth pose) | planning + execution wall s | "
           "simulated s | success |")

@@ -50,6 +50,34 @@ def test_ik_moves_only_the_torso_and_the_chosen_arm(ik) -> None:
     assert set(changed) <= set(ik.joint_qpos_addresses) and len(changed) >= 4
 
 
+def test_joint_bounds_are_minks_joint_and_velocity_limits(ik) -> None:
+    """The box bounds give each moving joint exactly the tightest of mink's limit rows."""
+    import mink
+
+    rng = np.random.default_rng(0)
+    rows = [mink.ConfigurationLimit(ik.model), mink.VelocityLimit(ik.model, ik.bounds.velocities)]
+    dofs = ik.bounds.dofs
+    for _ in range(20):
+        q = ik.model.key("home").qpos.copy()
+        for dof in dofs:
+            joint = ik.model.joint(int(ik.model.dof_jntid[dof]))
+            low, high = joint.range if joint.limited[0] else (-3.0, 3.0)
+            q[joint.qposadr[0]] = rng.uniform(low, high)
+        ik.configuration.update(q)
+        upper, lower = np.full(ik.model.nv, np.inf), np.full(ik.model.nv, -np.inf)
+        for limit in rows:
+            G, h = limit.compute_qp_inequalities(ik.configuration, ik.dt)
+            for g, bound in zip(G, h):
+                dof = int(np.flatnonzero(g)[0])
+                if g[dof] > 0:
+                    upper[dof] = min(upper[dof], bound)
+                else:
+                    lower[dof] = max(lower[dof], -bound)
+        box_lower, box_upper = ik.bounds.at(q, ik.dt)
+        np.testing.assert_allclose(box_upper, upper[dofs], atol=1e-12)
+        np.testing.assert_allclose(box_lower, lower[dofs], atol=1e-12)
+
+
 def test_gripper_opening_spans_the_pr2s_and_inverts(ik) -> None:
     gripper = Gripper(ik.model)
     assert 0.085 <= gripper.max_opening <= 0.095

@@ -137,8 +137,7 @@ def _keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
 
 
 def _allowed_violation(ik: ArmIK) -> float:
-    return CLEARANCE_SLACK * min(limit.minimum_distance_from_collisions for limit in ik.limits
-                                 if hasattr(limit, "minimum_distance_from_collisions"))
+    return CLEARANCE_SLACK * min(limit.minimum_distance_from_collisions for limit in ik.limits)
 
 
 def plan_waypoints(ik: ArmIK, robot_qpos: np.ndarray, target: str, grasp: Grasp,

@@ -5,10 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
+from ctypes import c_int
+
+import daqp
 import mink
 import mujoco
 import numpy as np
-import qpsolvers
 
 from transgrasp_env.errors import TransGraspError
 from transgrasp_env.pr2.derive import urdf_joint_velocities
@@ -69,6 +71,21 @@ def ik_model(table: Table, obstacles: tuple[Obstacle, ...] = ()) -> mujoco.MjMod
     return spec.compile()
 
 
+def _solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.ndarray | None,
+                     lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """argmin ½xᵀHx + fᵀx s.t. Gx ≤ h, lower ≤ x ≤ upper, by daqp (bounds first, as daqp
+    takes them; what qpsolvers.solve_qp(..., solver="daqp") builds, without its overhead)."""
+    rows = 0 if G is None else G.shape[0]
+    upper_all = np.concatenate([upper, h]) if rows else upper
+    lower_all = np.concatenate([lower, np.full(rows, -1e30)]) if rows else lower
+    A = G if rows else np.zeros((0, f.size))
+    x, _, exitflag, _ = daqp.solve(H, f, A, upper_all, lower_all,
+                                   np.zeros(f.size + rows, dtype=c_int))
+    if exitflag <= 0:
+        raise mink.NoSolutionFound(f"daqp (exit flag {exitflag})")
+    return x
+
+
 def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     """Position (m) and orientation (rad) distance between two 4×4 poses."""
     rotation = current[:3, :3].T @ target[:3, :3]
@@ -76,13 +93,43 @@ def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(current[:3, 3] - target[:3, 3])), float(angle)
 
 
+class JointBounds:
+    """Per-step bounds on the displacement of 1-DOF joints: mink's ConfigurationLimit
+    (gain·(q_max − q) and gain·(q − q_min)) and VelocityLimit (v_max·dt) as one box.
+
+    The same constraints as those two limits' inequality rows, given to daqp as variable
+    bounds: a smaller QP and no per-step matrix building.
+    """
+
+    def __init__(self, model: mujoco.MjModel, velocities: dict[str, float],
+                 gain: float = 0.95) -> None:
+        self.velocities = dict(velocities)  # joint name -> max speed (m/s or rad/s)
+        self.dofs = np.array([model.joint(j).dofadr[0] for j in velocities])
+        self._qadr = np.array([model.joint(j).qposadr[0] for j in velocities])
+        limited = np.array([bool(model.joint(j).limited[0]) for j in velocities])
+        ranges = np.array([model.joint(j).range for j in velocities])
+        self._lower = np.where(limited, ranges[:, 0], -np.inf)
+        self._upper = np.where(limited, ranges[:, 1], np.inf)
+        self._speed = np.array(list(velocities.values()), dtype=float)
+        self._gain = gain
+
+    def at(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) bounds on Δq of `self.dofs` at configuration `q`."""
+        position = q[self._qadr]
+        step = self._speed * dt
+        lower = np.maximum(self._gain * (self._lower - position), -step)
+        upper = np.minimum(self._gain * (self._upper - position), step)
+        return lower, upper
+
+
 class ArmIK:
     """Solves for torso + one arm toward a tool-frame target; every other joint is held.
 
     Tasks: the tool frame's pose, and a light posture task toward `home`. Limits: joint
-    ranges, the URDF's joint velocities, and clearances between the arm/gripper and the
-    table top and any obstacles (upright cylinders standing for the other objects). daqp
-    solves each QP; the limits are built once and passed as a list.
+    ranges and the URDF's joint velocities (as box bounds, `JointBounds`), and clearances
+    between the arm/gripper and the table top and any obstacles (upright cylinders standing
+    for the other objects), mink collision-avoidance limits passed as an explicit list.
+    daqp solves each QP over the moving joints only.
     """
 
     def __init__(self, table: Table = Table(), side: Side = "right", dt: float = 0.04,
@@ -109,10 +156,8 @@ class ArmIK:
                         False: np.array(sorted(active - {torso}))}
         velocities = urdf_joint_velocities()
         prefix = "r_" if side == "right" else "l_"
-        self.limits: list[mink.Limit] = [
-            mink.ConfigurationLimit(self.model),
-            mink.VelocityLimit(self.model, {j: velocities[j] for j in self.joints}),
-        ]
+        self.bounds = JointBounds(self.model, {j: velocities[j] for j in self.joints})
+        self.limits: list[mink.CollisionAvoidanceLimit] = []
         table_top = [self.model.geom("table_top").id]
         others = [self.model.geom(f"obstacle_{i}").id for i in range(len(obstacles))]
         for bodies, (to_table, to_obstacles) in CLEARANCE.items():
@@ -125,6 +170,9 @@ class ArmIK:
                         self.model, [(geoms, world)], minimum_distance_from_collisions=clearance,
                         collision_detection_distance=clearance + 0.1))
         self._qadr = np.array([self.model.joint(j).qposadr[0] for j in self.joints])
+        # which of the bounded joints each QP variable is (the order of `self._active`)
+        self._moving = {torso: np.array([list(self.bounds.dofs).index(d) for d in dofs])
+                        for torso, dofs in self._active.items()}
 
     def clearance_violation(self, qpos: np.ndarray) -> float:
         """How far (m) `qpos` is inside the worst of the clearances this IK keeps; 0 if none.
@@ -136,8 +184,6 @@ class ArmIK:
         worst = 0.0
         fromto = np.empty(6)
         for limit in self.limits:
-            if not isinstance(limit, mink.CollisionAvoidanceLimit):
-                continue
             keep = limit.minimum_distance_from_collisions
             for g1, g2 in limit.geom_id_pairs:
                 distance = mujoco.mj_geomDistance(self.model, self.configuration.data, g1, g2,
@@ -164,10 +210,10 @@ class ArmIK:
                                 self.dt, limits=self.limits)
         active = self._active[move_torso]
         G = None if problem.G is None else problem.G[:, active]
-        solution = qpsolvers.solve_qp(problem.P[np.ix_(active, active)], problem.q[active], G,
-                                      problem.h, solver="daqp")
-        if solution is None:
-            raise mink.NoSolutionFound("daqp")
+        lower, upper = self.bounds.at(self.configuration.q, self.dt)
+        moving = self._moving[move_torso]
+        solution = _solve_with_daqp(problem.P[np.ix_(active, active)], problem.q[active], G,
+                                    problem.h, lower[moving], upper[moving])
         velocity = np.zeros(self.model.nv)
         velocity[active] = solution / self.dt
         self.configuration.integrate_inplace(velocity, self.dt)
