@@ -224,6 +224,25 @@ def test_hole_is_accepted_only_when_its_readings_lie_on_the_table(above_table, a
     assert "see_through" in scores and "darkening" in scores
 
 
+def test_a_glass_like_hole_beyond_the_table_is_rejected():
+    """A hole whose base is not over the table (here: on a wall behind it) is no glass on it."""
+    depth, _, _ = _plane_depth()
+    rgb = textured_background()
+    wall = np.indices(depth.shape)[0] < 90
+    depth[wall] = 3.0  # far behind the table's top rows
+    rgb[disc(240, 320, 155, 52, 2)] = 255
+    beyond, on_table = disc(240, 320, 160, 55, 22), disc(240, 320, 160, 170, 22)
+    for hole in (beyond, on_table):
+        depth[hole] = np.nan
+        rgb[hole] = (rgb[hole] * 0.85).astype(np.uint8)
+    rgb[disc(240, 320, 155, 165, 2)] = 255
+    # the see-through test would reject it too (no readings on the table inside): left out
+    result = detect(rgb, depth, K, config=dataclasses.replace(CONFIG, see_through=False))
+    assert [_iou(c.mask, on_table) > 0.8 for c in result.candidates] == [True]
+    assert any(reason == "base off the table" and _iou(c.mask, beyond) > 0.8
+               for c, reason in result.rejected)
+
+
 def _glass_beside(neighbour: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A glass disc touching a dark or a metal one, both without depth: rgb, depth, masks.
 

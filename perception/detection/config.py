@@ -55,8 +55,11 @@ class DetectionConfig:
       recall 0.74 -> 0.81.
     - touching silhouettes are joined (ADDED): the sensor breaks some glass holes in two
       (a goblet's bowl and base); GrabCut grows both pieces to the same rims, and two
-      accepted silhouettes within 3 px of each other become one candidate. Tuning seeds
-      0-59, all changes together: recall 0.57 -> 0.81, precision 0.89 -> 0.88.
+      accepted silhouettes within 3 px of each other become one candidate.
+    - base over the table (ADDED): the baseline's "over the table plane" test, applied
+      where an upright object meets the table (the middle of the silhouette's lowest rows):
+      drops the holes along the table's edge. Tuning seeds 0-59, all changes together:
+      recall 0.57 -> 0.80, precision 0.89 -> 0.90.
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
       the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
       on the table plane behind it, while readings on steel or dark objects lie on their

@@ -4,8 +4,9 @@ thesis   : depth holes -> (ADDED) opaque neighbours cut off each hole -> keep th
            holding a highlight -> GrabCut (CHANGED: eroded hole definite FG, hole probable
            FG, dilated ring probable BG; the silhouette is the cut united with the hole) ->
            transparency score (CS, SD, HL) > threshold, and (ADDED) the depth readings
-           inside lie on the table plane (see-through) and the silhouette is not much
-           darker than its surroundings.
+           inside lie on the table plane (see-through), the silhouette is not much
+           darker than its surroundings, and its base is over the table -> (ADDED)
+           touching silhouettes joined.
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -23,7 +24,7 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.hole_split import split_holes
-from perception.detection.table_plane import fit_table_plane
+from perception.detection.table_plane import TablePlane, fit_table_plane
 from perception.detection.transparency import (_bounds, boundary_window, darkening,
                                                holds_highlight, local_highlight, ring_window,
                                                see_through_fraction,
@@ -167,6 +168,8 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
                 reason = f"see-through {fraction:.2f} < {config.min_see_through}"
             if reason is None and dark > config.max_darkening:
                 reason = f"darker than surroundings by {dark:.0f} > {config.max_darkening}"
+        if reason is None and plane is not None and not _stands_on(plane, cut, K):
+            reason = "base off the table"
         candidate = make_candidate(cut, scores)
         if reason is None:
             accepted.append(candidate)
@@ -175,6 +178,14 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     accepted = _joined_when_touching(accepted)
     timings["classification"] = time.perf_counter() - clock
     return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+
+
+def _stands_on(plane: TablePlane, mask: np.ndarray, K: np.ndarray) -> bool:
+    """Whether the silhouette's base (the middle of its lowest rows) is over the table: the
+    baseline's test, at the point where an upright object meets the table."""
+    rows, cols = np.nonzero(mask)
+    base = rows >= rows.max() - 2
+    return plane.contains_pixel(float(cols[base].mean()), float(rows.max()), K)
 
 
 def _joined_when_touching(candidates: list[Candidate]) -> list[Candidate]:
