@@ -21,6 +21,7 @@ from transgrasp_env.control import ArmIK, run_grasp
 from transgrasp_env.control.grasp_planner import other_objects, side_grasp_pose
 
 IK_TARGET_MS = 0.2
+REPEATS = 5
 
 
 def ik_step_ms(ik: ArmIK, steps: int = 400) -> float:
@@ -69,8 +70,12 @@ def main() -> None:
             ("ArmIK: torso + right arm, table clearance only", table_only),
             (f"ArmIK: same, plus {len(obstacles)} object obstacles",
              ArmIK(scene.table, obstacles=obstacles))]
-    timings = [(label, ik_step_ms(ik)) for label, ik in rows]
-    print("| IK (mink + daqp), per control step | median ms | vs reference | target |")
+    # best of 5 runs, interleaved (each run: the median step over a circle): what the code
+    # costs, not what this shared machine's neighbours cost in one run
+    runs = [[ik_step_ms(ik) for _, ik in rows] for _ in range(REPEATS)]
+    timings = [(label, min(run[i] for run in runs)) for i, (label, _) in enumerate(rows)]
+    print(f"| IK (mink + daqp), per control step | median ms, best of {REPEATS} | vs reference "
+          "| target |")
     print("| --- | ---: | ---: | ---: |")
     for label, ms in timings:
         print(f"| {label} | {ms:.3f} | {ms / timings[0][1]:.2f} | <= {IK_TARGET_MS} |")
