@@ -12,7 +12,9 @@ from perception import read_rgbd, write_rgbd
 from tests.kinect_fixtures import wall_scene
 from transgrasp_env import build_scene
 from transgrasp_env.pr2.names import HEAD_CAMERA
+from transgrasp_env.errors import RenderingError
 from transgrasp_env.sensors import KinectConfig, KinectSensor
+from transgrasp_env.sensors.render_passes import PassRenderer
 
 SMALL = (320, 240)
 DARK_AND_SHINY = ["black_mug", "black_bottle", "steel_can"]
@@ -160,8 +162,6 @@ def test_bad_sensor_settings_are_refused_with_a_clear_error(far_scenes) -> None:
 @pytest.mark.parametrize("head_tilt", [-0.4, 0.3, 0.41, 0.6])
 def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt: float) -> None:
     """The lit pass skips the skybox only when the floor fills the view; check at the horizon."""
-    from transgrasp_env.sensors.render_passes import PassRenderer
-
     scene = far_scenes[0]
     data = mujoco.MjData(scene.model)
     scene.reset(data)
@@ -178,3 +178,24 @@ def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt:
         renderer.close()
     assert skipped == (head_tilt > 0.41)  # looking up to the horizon the sky is drawn
     np.testing.assert_array_equal(with_rule, always_sky)
+
+
+def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:
+    import threading
+
+    def render_threads() -> set[str]:
+        return {t.name for t in threading.enumerate() if t.name.startswith("transgrasp-")}
+
+    before = render_threads()
+    scene = far_scenes[1]
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    sensor = KinectSensor(scene, *SMALL)
+    sensor.capture(data, np.random.default_rng(0))
+    assert len(render_threads() - before) == 2  # one per pass
+    sensor.close()
+    assert render_threads() == before
+    renderer = PassRenderer(scene.model, scene.model.camera(HEAD_CAMERA).id, *SMALL)
+    renderer.close()
+    with pytest.raises(RenderingError, match="closed"):
+        renderer.render(data)
