@@ -141,14 +141,14 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
 
     clock = time.perf_counter()
     # GrabCut may grow a hole (to the glass rims), never shrink it
-    pieces = [(hole, grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config)
-               | hole.mask) for hole in lit]
+    cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config) | hole.mask
+            for hole in lit]
     timings["grabcut"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
-    for hole, cut in pieces:
+    for cut in cuts:
         scores, ring_c, rows, cols = _window_scores(grey, hsv, highlights, cut, config)
         scores["highlight_threshold"] = float(threshold)
         reason = None
