@@ -187,6 +187,8 @@ def test_render_modes_and_close_free_the_renderers() -> None:
     assert env.unwrapped._renderer is not None and env.unwrapped._sensor is not None
     env.close()
     assert env.unwrapped._renderer is None and env.unwrapped._sensor is None
+    import threading  # the Kinect's render threads end with it
+    assert not [t for t in threading.enumerate() if t.name.startswith("transgrasp-")]
     depth_env = make(obs_mode="state", render_mode="depth_array")
     depth_env.reset(seed=2)
     depth = depth_env.render()
