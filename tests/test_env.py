@@ -179,6 +179,12 @@ def test_grasp_pose_action_round_trips() -> None:
 
 
 def test_render_modes_and_close_free_the_renderers() -> None:
+    import threading  # the Kinect's render threads end with the env
+
+    def render_threads() -> set[str]:
+        return {t.name for t in threading.enumerate() if t.name.startswith("transgrasp-")}
+
+    before = render_threads()
     env = make(render_mode="rgb_array")
     env.reset(seed=2)
     picture = env.render()
@@ -187,8 +193,7 @@ def test_render_modes_and_close_free_the_renderers() -> None:
     assert env.unwrapped._renderer is not None and env.unwrapped._sensor is not None
     env.close()
     assert env.unwrapped._renderer is None and env.unwrapped._sensor is None
-    import threading  # the Kinect's render threads end with it
-    assert not [t for t in threading.enumerate() if t.name.startswith("transgrasp-")]
+    assert render_threads() == before
     depth_env = make(obs_mode="state", render_mode="depth_array")
     depth_env.reset(seed=2)
     depth = depth_env.render()
