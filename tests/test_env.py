@@ -181,8 +181,8 @@ def test_grasp_pose_action_round_trips() -> None:
 def test_render_modes_and_close_free_the_renderers() -> None:
     import threading  # the Kinect's render threads end with the env
 
-    def render_threads() -> set[str]:
-        return {t.name for t in threading.enumerate() if t.name.startswith("transgrasp-")}
+    def render_threads() -> set[threading.Thread]:
+        return {t for t in threading.enumerate() if t.name.startswith("transgrasp-")}
 
     before = render_threads()
     env = make(render_mode="rgb_array")

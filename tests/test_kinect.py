@@ -183,8 +183,8 @@ def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt:
 def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:
     import threading
 
-    def render_threads() -> set[str]:
-        return {t.name for t in threading.enumerate() if t.name.startswith("transgrasp-")}
+    def render_threads() -> set[threading.Thread]:
+        return {t for t in threading.enumerate() if t.name.startswith("transgrasp-")}
 
     before = render_threads()
     scene = far_scenes[1]
