@@ -59,7 +59,8 @@ class DetectionConfig:
     - base over the table (ADDED): the baseline's "over the table plane" test, applied
       where an upright object meets the table (the middle of the silhouette's lowest rows):
       drops the holes along the table's edge. Tuning seeds 0-59, all changes together:
-      recall 0.57 -> 0.80, precision 0.89 -> 0.90.
+      recall 0.58 -> 0.81, precision 0.86 -> 0.88 (the step-by-step figures above were
+      measured on the frames of the sensor's earlier edge dropout, 0.5 instead of 0.3).
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
       the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
       on the table plane behind it, while readings on steel or dark objects lie on their

@@ -30,7 +30,8 @@ class KinectConfig:
     # 4. edge dropout at depth discontinuities
     edge_jump: float = 0.03  # relative depth jump (ΔZ / Z) that counts as an edge
     edge_width_px: int = 2
-    edge_dropout: float = 0.5
+    edge_dropout: float = 0.3  # a third of the band lost; at 0.5 the table in cluttered
+    # views (seeds 101-103, 12 frames) kept only 0.969-0.971 valid within 3σ, at 0.3 0.978+
     # 5. material response, by optical class
     glass_hole: float = 0.8  # no-reading probability at normal incidence ...
     glass_hole_grazing: float = 1.0  # ... rising to this at grazing incidence
