@@ -55,10 +55,11 @@ def test_glass_and_dark_objects_leave_holes_or_show_what_is_behind(far_scenes) -
     assert np.median(dark) >= 0.9
 
 
-def test_diffuse_table_reads_true_within_noise(far_scenes) -> None:
+@pytest.mark.parametrize("noise_seed", [0, 1, 2])
+def test_diffuse_table_reads_true_within_noise(far_scenes, noise_seed: int) -> None:
     config = KinectConfig()
     for scene in far_scenes:
-        frame = _capture(scene, config)
+        frame = _capture(scene, config, seed=noise_seed)
         truth = frame.ground_truth
         table = truth.geom_ids == scene.model.geom("table_top").id
         ideal = truth.ideal_depth[table]
