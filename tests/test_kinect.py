@@ -193,7 +193,7 @@ def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:
     scene.reset(data)
     sensor = KinectSensor(scene, *SMALL)
     sensor.capture(data, np.random.default_rng(0))
-    assert len(render_threads() - before) == 2  # one per pass
+    assert len(render_threads() - before) == 3  # one per pass, one for the sensor model
     sensor.close()
     assert render_threads() == before
     renderer = PassRenderer(scene.model, scene.model.camera(HEAD_CAMERA).id, *SMALL)

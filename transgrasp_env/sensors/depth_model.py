@@ -9,6 +9,7 @@ handed in.
 
 from __future__ import annotations
 
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import cv2
@@ -248,14 +249,37 @@ def range_gate(depth: np.ndarray, config: KinectConfig) -> np.ndarray:
     return out
 
 
-def apply_depth_model(inputs: SurfaceInputs, config: KinectConfig, rng: np.random.Generator
-                      ) -> np.ndarray:
-    """The sensor's depth image: float32 metres, NaN where the Kinect gives no reading."""
+@dataclass(frozen=True)
+class GeometricMasks:
+    """Where the frame's geometry alone decides about readings (steps 3 and 4, no randomness)."""
+
+    shadow: np.ndarray | None  # (H, W) bool, projector shadow; None when switched off
+    edge_band: np.ndarray  # (H, W) bool, near depth jumps, where edge dropout may strike
+
+
+def geometric_masks(inputs: SurfaceInputs, config: KinectConfig) -> GeometricMasks:
+    """The projector shadow (of the depth behind glass) and the edge band of one frame."""
+    shadow = (projector_shadow(inputs.depth_behind_glass, inputs.fx, config)
+              if config.projector_shadow else None)
+    return GeometricMasks(shadow, edge_band(inputs.depth, config, inputs.vga_scale))
+
+
+def apply_depth_model(inputs: SurfaceInputs, config: KinectConfig, rng: np.random.Generator,
+                      masks: GeometricMasks | Future | None = None) -> np.ndarray:
+    """The sensor's depth image: float32 metres, NaN where the Kinect gives no reading.
+
+    `masks` (or a Future of them, so they can be computed on another thread while the
+    material response is drawn) are `geometric_masks(inputs, config)`, computed here if None.
+    """
     if config.ideal:
         return inputs.depth.copy()
     depth = material_response(inputs, config, rng)
-    if config.projector_shadow:
-        depth[projector_shadow(inputs.depth_behind_glass, inputs.fx, config)] = np.nan
+    if masks is None:
+        masks = geometric_masks(inputs, config)
+    elif isinstance(masks, Future):
+        masks = masks.result()
+    if masks.shadow is not None:
+        depth[masks.shadow] = np.nan
     # step 4, edge_dropout, in place: `depth` is already this function's own copy
-    _drop_in_band(depth, edge_band(inputs.depth, config, inputs.vga_scale), config, rng)
+    _drop_in_band(depth, masks.edge_band, config, rng)
     return disparity_quantise(depth, config, rng)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import mujoco
 import numpy as np
@@ -13,7 +14,7 @@ from transgrasp_env.objects import OPTICAL_CLASSES
 from transgrasp_env.pr2.names import HEAD_CAMERA
 from transgrasp_env.scene import Scene
 from transgrasp_env.sensors.depth_model import (GLASS, NO_SURFACE, SPECULAR, SurfaceInputs,
-                                                apply_depth_model)
+                                                apply_depth_model, geometric_masks)
 from transgrasp_env.sensors.frame import GroundTruth, KinectFrame, ObjectInfo
 from transgrasp_env.sensors.glass_appearance import reflect_glass_pixels
 from transgrasp_env.sensors.kinect_config import KinectConfig
@@ -26,7 +27,11 @@ class KinectSensor:
     """An RGB-D sensor on one camera of a scene (the PR2's head Kinect by default).
 
     The renderer is made on the first `capture` (an EGL context must not exist before a
-    fork) and freed by `close()`; the sensor is also a context manager.
+    fork) and freed by `close()`; the sensor is also a context manager. The projector
+    shadow, the edge band and the colour image (glass reflections, noise) are computed on a
+    thread of the sensor's own while the depth model draws its material response; colour and
+    depth have their own random streams (the depth stream is seeded by a draw from the
+    generator handed in), so frames stay a function of the seed.
     """
 
     def __init__(self, scene: Scene, width: int = 640, height: int = 480,
@@ -41,6 +46,7 @@ class KinectSensor:
         self.K = camera_intrinsics(scene.model, camera, self.width, self.height)
         self._camera_id = scene.model.camera(camera).id
         self._renderer: PassRenderer | None = None
+        self._worker: ThreadPoolExecutor | None = None
         self._rgb_noise_table: tuple[float, np.ndarray] = (np.nan, np.empty(0, np.int16))
         self.last_timing = {"render_s": 0.0, "model_s": 0.0}  # of the latest capture
         codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
@@ -57,6 +63,8 @@ class KinectSensor:
         if self._renderer is None:
             self._renderer = PassRenderer(self.scene.model, self._camera_id, self.width,
                                           self.height)
+            self._worker = ThreadPoolExecutor(
+                max_workers=1, thread_name_prefix="transgrasp-sensor-model")
         start = time.perf_counter()
         passes = self._renderer.render(data)
         rendered = time.perf_counter()
@@ -69,17 +77,19 @@ class KinectSensor:
             rows, cols = np.divmod(shiny, self.width)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
             glass = optical.ravel()[shiny] == GLASS
-            rgb = self._with_glass_reflections(rgb, shiny, np.flatnonzero(glass), points,
-                                               normals, data, world_from_camera)
             inputs = SurfaceInputs(
                 depth=passes.depth, depth_behind_glass=passes.depth_behind_glass,
                 optical_class=optical, shiny_rows=rows, shiny_cols=cols,
                 shiny_cos=incidence_cosine(points, normals),
                 shiny_thin=self._thin_object[object_ids.ravel()[shiny]] & glass,
                 fx=float(self.K[0, 0]), vga_scale=self.width / 640)
-            depth = apply_depth_model(inputs, self.config, rng)
-            if self.config.rgb_noise > 0:
-                rgb = self._with_sensor_noise(rgb, rng)
+            # beside the material response: the geometric masks, then the colour image
+            masks = self._worker.submit(geometric_masks, inputs, self.config)
+            depth_rng = np.random.default_rng(rng.integers(2**63))
+            colour = self._worker.submit(self._colour_image, rgb, shiny, np.flatnonzero(glass),
+                                         points, normals, data, world_from_camera, rng)
+            depth = apply_depth_model(inputs, self.config, depth_rng, masks)
+            rgb = colour.result()
 
         objects = tuple(ObjectInfo(name=o.name, kind=o.kind, optical_class=o.optical_class,
                                    pose=self._body_pose(data, o.name))
@@ -91,6 +101,14 @@ class KinectSensor:
                             "model_s": time.perf_counter() - rendered}
         return KinectFrame(rgb=rgb, depth=depth, K=self.K.copy(),
                            world_from_camera=world_from_camera, ground_truth=truth)
+
+    def _colour_image(self, rgb: np.ndarray, pixels: np.ndarray, glass: np.ndarray,
+                      points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,
+                      world_from_camera: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """The Kinect's colour image: glass reflections, then sensor noise from `rng`."""
+        rgb = self._with_glass_reflections(rgb, pixels, glass, points, normals, data,
+                                           world_from_camera)
+        return self._with_sensor_noise(rgb, rng) if self.config.rgb_noise > 0 else rgb
 
     def _with_glass_reflections(self, rgb: np.ndarray, pixels: np.ndarray, glass: np.ndarray,
                                 points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,
@@ -130,6 +148,8 @@ class KinectSensor:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+            self._worker.shutdown()
+            self._worker = None
 
     def __enter__(self) -> "KinectSensor":
         return self
