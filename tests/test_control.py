@@ -50,19 +50,25 @@ def test_ik_moves_only_the_torso_and_the_chosen_arm(ik) -> None:
     assert set(changed) <= set(ik.joint_qpos_addresses) and len(changed) >= 4
 
 
+def _random_configurations(ik: ArmIK, count: int, seed: int = 0):
+    """Configurations of the IK's joints drawn over their ranges, the rest at home."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = ik.model.key("home").qpos.copy()
+        for dof in ik.bounds.dofs:
+            joint = ik.model.joint(int(ik.model.dof_jntid[dof]))
+            low, high = joint.range if joint.limited[0] else (-3.0, 3.0)
+            q[joint.qposadr[0]] = rng.uniform(low, high)
+        yield q
+
+
 def test_joint_bounds_are_minks_joint_and_velocity_limits(ik) -> None:
     """The box bounds give each moving joint exactly the tightest of mink's limit rows."""
     import mink
 
-    rng = np.random.default_rng(0)
     rows = [mink.ConfigurationLimit(ik.model), mink.VelocityLimit(ik.model, ik.bounds.velocities)]
     dofs = ik.bounds.dofs
-    for _ in range(20):
-        q = ik.model.key("home").qpos.copy()
-        for dof in dofs:
-            joint = ik.model.joint(int(ik.model.dof_jntid[dof]))
-            low, high = joint.range if joint.limited[0] else (-3.0, 3.0)
-            q[joint.qposadr[0]] = rng.uniform(low, high)
+    for q in _random_configurations(ik, 20):
         ik.configuration.update(q)
         upper, lower = np.full(ik.model.nv, np.inf), np.full(ik.model.nv, -np.inf)
         for limit in rows:
@@ -76,6 +82,46 @@ def test_joint_bounds_are_minks_joint_and_velocity_limits(ik) -> None:
         box_lower, box_upper = ik.bounds.at(q, ik.dt)
         np.testing.assert_allclose(box_upper, upper[dofs], atol=1e-12)
         np.testing.assert_allclose(box_lower, lower[dofs], atol=1e-12)
+
+
+def test_qp_objective_is_minks_over_the_moving_joints(ik) -> None:
+    import mink
+    from transgrasp_env.control.ik_problem import task_objective
+
+    columns = ik._active[True]
+    target = side_grasp_pose(np.array([0.6, -0.2, 0.85]), -0.3)
+    for q in _random_configurations(ik, 10):
+        ik.configuration.update(q)
+        ik.frame_task.set_target(mink.SE3.from_matrix(target))
+        problem = mink.build_ik(ik.configuration, [ik.frame_task, ik.posture_task], ik.dt,
+                                limits=[])
+        H, c = task_objective(ik.configuration, [ik.frame_task, ik.posture_task], columns)
+        np.testing.assert_allclose(H, problem.P[np.ix_(columns, columns)], rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(c, problem.q[columns], rtol=1e-12, atol=1e-14)
+
+
+def test_clearance_rows_are_minks_collision_rows(ik) -> None:
+    """Every pair mink's limits constrain gets the same row over the moving joints; the
+    pairs skipped as out of reach are those mink leaves at zero."""
+    obstacles = ((0.62, -0.1, 0.04, 0.9), (0.5, -0.3, 0.03, 0.95))
+    near_ik = ArmIK(obstacles=obstacles)
+    columns = near_ik._active[True]
+    constrained = 0
+    for q in _random_configurations(near_ik, 40, seed=1):
+        near_ik.configuration.update(q)
+        rows = [limit.compute_qp_inequalities(near_ik.configuration, near_ik.dt)
+                for limit in near_ik.limits]
+        G_mink = np.vstack([r.G for r in rows])
+        h_mink = np.concatenate([r.h for r in rows])
+        kept = np.isfinite(h_mink)
+        G, h = near_ik.clearances.at(near_ik.configuration.data, near_ik.dt, columns)
+        if G is None:
+            assert not kept.any()
+            continue
+        constrained += len(h)
+        np.testing.assert_allclose(G, G_mink[kept][:, columns], atol=1e-12)
+        np.testing.assert_allclose(h, h_mink[kept], rtol=1e-12)
+    assert constrained >= 40  # the configurations did bring pairs within reach
 
 
 def test_gripper_opening_spans_the_pr2s_and_inverts(ik) -> None:

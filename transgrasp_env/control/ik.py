@@ -5,13 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
-from ctypes import c_int
-
-import daqp
 import mink
 import mujoco
 import numpy as np
 
+from transgrasp_env.control.ik_problem import (ClearanceRows, JointBounds, solve_with_daqp,
+                                               task_objective)
 from transgrasp_env.errors import TransGraspError
 from transgrasp_env.pr2.derive import urdf_joint_velocities
 from transgrasp_env.pr2.model import load_pr2_spec
@@ -71,55 +70,11 @@ def ik_model(table: Table, obstacles: tuple[Obstacle, ...] = ()) -> mujoco.MjMod
     return spec.compile()
 
 
-def _solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.ndarray | None,
-                     lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """argmin ½xᵀHx + fᵀx s.t. Gx ≤ h, lower ≤ x ≤ upper, by daqp (bounds first, as daqp
-    takes them; what qpsolvers.solve_qp(..., solver="daqp") builds, without its overhead)."""
-    rows = 0 if G is None else G.shape[0]
-    upper_all = np.concatenate([upper, h]) if rows else upper
-    lower_all = np.concatenate([lower, np.full(rows, -1e30)]) if rows else lower
-    A = G if rows else np.zeros((0, f.size))
-    x, _, exitflag, _ = daqp.solve(H, f, A, upper_all, lower_all,
-                                   np.zeros(f.size + rows, dtype=c_int))
-    if exitflag <= 0:
-        raise mink.NoSolutionFound(f"daqp (exit flag {exitflag})")
-    return x
-
-
 def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     """Position (m) and orientation (rad) distance between two 4×4 poses."""
     rotation = current[:3, :3].T @ target[:3, :3]
     angle = np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1.0, 1.0))
     return float(np.linalg.norm(current[:3, 3] - target[:3, 3])), float(angle)
-
-
-class JointBounds:
-    """Per-step bounds on the displacement of 1-DOF joints: mink's ConfigurationLimit
-    (gain·(q_max − q) and gain·(q − q_min)) and VelocityLimit (v_max·dt) as one box.
-
-    The same constraints as those two limits' inequality rows, given to daqp as variable
-    bounds: a smaller QP and no per-step matrix building.
-    """
-
-    def __init__(self, model: mujoco.MjModel, velocities: dict[str, float],
-                 gain: float = 0.95) -> None:
-        self.velocities = dict(velocities)  # joint name -> max speed (m/s or rad/s)
-        self.dofs = np.array([model.joint(j).dofadr[0] for j in velocities])
-        self._qadr = np.array([model.joint(j).qposadr[0] for j in velocities])
-        limited = np.array([bool(model.joint(j).limited[0]) for j in velocities])
-        ranges = np.array([model.joint(j).range for j in velocities])
-        self._lower = np.where(limited, ranges[:, 0], -np.inf)
-        self._upper = np.where(limited, ranges[:, 1], np.inf)
-        self._speed = np.array(list(velocities.values()), dtype=float)
-        self._gain = gain
-
-    def at(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) bounds on Δq of `self.dofs` at configuration `q`."""
-        position = q[self._qadr]
-        step = self._speed * dt
-        lower = np.maximum(self._gain * (self._lower - position), -step)
-        upper = np.minimum(self._gain * (self._upper - position), step)
-        return lower, upper
 
 
 class ArmIK:
@@ -129,7 +84,8 @@ class ArmIK:
     ranges and the URDF's joint velocities (as box bounds, `JointBounds`), and clearances
     between the arm/gripper and the table top and any obstacles (upright cylinders standing
     for the other objects), mink collision-avoidance limits passed as an explicit list.
-    daqp solves each QP over the moving joints only.
+    daqp solves each QP over the moving joints only (`ik_problem`: mink's objective and
+    rows, restricted to those joints' columns).
     """
 
     def __init__(self, table: Table = Table(), side: Side = "right", dt: float = 0.04,
@@ -169,6 +125,8 @@ class ArmIK:
                     self.limits.append(mink.CollisionAvoidanceLimit(
                         self.model, [(geoms, world)], minimum_distance_from_collisions=clearance,
                         collision_detection_distance=clearance + 0.1))
+        self.clearances = ClearanceRows(self.model, self.limits)
+        self._tasks = [self.frame_task, self.posture_task]
         self._qadr = np.array([self.model.joint(j).qposadr[0] for j in self.joints])
         # which of the bounded joints each QP variable is (the order of `self._active`)
         self._moving = {torso: np.array([list(self.bounds.dofs).index(d) for d in dofs])
@@ -197,27 +155,27 @@ class ArmIK:
         return self._qadr
 
     def tool_pose(self, qpos: np.ndarray | None = None) -> np.ndarray:
-        """World 4×4 pose of the tool frame at `qpos` (default: the IK's own configuration)."""
+        """World 4×4 pose of the tool frame at `qpos` (default: the configuration last handed in)."""
         if qpos is not None:
             self.configuration.update(qpos)
         return self.configuration.get_transform_frame_to_world(self.frame, "site").as_matrix()
 
     def step(self, qpos: np.ndarray, target: np.ndarray, move_torso: bool = True) -> np.ndarray:
-        """One control step from robot configuration `qpos` toward `target` (world 4×4)."""
-        self.configuration.update(qpos)
+        """One control step from robot configuration `qpos` toward `target` (world 4×4);
+        returns the next configuration (the IK's own stays at `qpos`)."""
+        configuration = self.configuration
+        configuration.update(qpos)
         self.frame_task.set_target(mink.SE3.from_matrix(target))
-        problem = mink.build_ik(self.configuration, [self.frame_task, self.posture_task],
-                                self.dt, limits=self.limits)
         active = self._active[move_torso]
-        G = None if problem.G is None else problem.G[:, active]
-        lower, upper = self.bounds.at(self.configuration.q, self.dt)
+        H, c = task_objective(configuration, self._tasks, active)
+        G, h = self.clearances.at(configuration.data, self.dt, active)
+        q = configuration.data.qpos.copy()
+        lower, upper = self.bounds.at(q, self.dt)
         moving = self._moving[move_torso]
-        solution = _solve_with_daqp(problem.P[np.ix_(active, active)], problem.q[active], G,
-                                    problem.h, lower[moving], upper[moving])
         velocity = np.zeros(self.model.nv)
-        velocity[active] = solution / self.dt
-        self.configuration.integrate_inplace(velocity, self.dt)
-        return self.configuration.q.copy()
+        velocity[active] = solve_with_daqp(H, c, G, h, lower[moving], upper[moving])
+        mujoco.mj_integratePos(self.model, q, velocity, 1.0)  # the solution is Δq
+        return q
 
     def solve(self, qpos: np.ndarray, target: np.ndarray, move_torso: bool = True,
               max_iterations: int = 300) -> IKSolution:
@@ -226,7 +184,7 @@ class ArmIK:
         previous = np.inf
         for iteration in range(1, max_iterations + 1):
             q = self.step(q, target, move_torso)
-            position, orientation = pose_error(self.tool_pose(), target)
+            position, orientation = pose_error(self.tool_pose(q), target)
             if position <= POSITION_TOLERANCE and orientation <= ORIENTATION_TOLERANCE:
                 break
             progress = position + 0.1 * orientation
