@@ -1,8 +1,8 @@
 """Gymnasium env steps per second, beside the raw physics of the same scene in the same run.
 
 Run: python benchmarks/env_speed.py [--steps N] [--rgbd-steps M] [--seed S]
-Prints markdown tables. One env step is one 40 ms control step (25 Hz): 10 physics steps
-of 4 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
+Prints markdown tables. One env step is one 40 ms control step (25 Hz): 5 physics steps
+of 8 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
 frame for rgbd). Random actions from the action space; resets are not timed.
 Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s (expected to be missed
 at 640x480, where the Kinect sensor alone runs at ~15 frames/s on a laptop-class CPU).
@@ -18,7 +18,8 @@ import transgrasp_env  # noqa: F401  (sets MUJOCO_GL, registers the env)
 import gymnasium as gym
 import mujoco
 
-from transgrasp_env import PR2_GLASS_GRASP_ID, build_scene
+from transgrasp_env import PR2_GLASS_GRASP_ID, build_scene, load_pr2
+from transgrasp_env.envs.pr2_glass_grasp_v0 import CONTROL_DT
 
 STATE_TARGET = 2_000
 RGBD_TARGET = 25
@@ -92,13 +93,15 @@ def main() -> None:
         ("rgbd", "ee_delta", "640x480", dict(width=640, height=480), args.rgbd_steps),
         ("rgbd", "ee_delta", "320x240", dict(width=320, height=240), args.rgbd_steps),
     ]
+    timestep = load_pr2().opt.timestep
+    substeps = round(CONTROL_DT / timestep)
     print(f"mujoco {mujoco.__version__}, gymnasium {gym.__version__}, "
-          f"{platform.processor() or platform.machine()}, control 25 Hz = 10 x 4 ms physics "
-          f"steps; random actions, resets not timed\n")
+          f"{platform.processor() or platform.machine()}, control 25 Hz = {substeps} x "
+          f"{1e3 * timestep:g} ms physics steps; random actions, resets not timed\n")
     print("| measurement | steps/s | physics-step equivalent |")
     print("| --- | ---: | ---: |")
     print(f"| raw physics, env's scene, objects at rest | {physics:,.0f} mj_step/s | "
-          f"{physics / 10:,.0f} control steps/s |")
+          f"{physics / substeps:,.0f} control steps/s |")
     print()
     print("| obs_mode | control_mode | image | env steps/s | target | controller ms | "
           "physics ms | observation ms |")

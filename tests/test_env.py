@@ -214,6 +214,23 @@ def test_unknown_kwargs_and_options_are_refused() -> None:
     env.close()
 
 
+def test_an_unplaceable_drawn_scene_is_drawn_again() -> None:
+    """With a crowded table about half the scene seeds cannot place every object: a drawn
+    one is passed over, one asked for by name raises, and too crowded options say so."""
+    from transgrasp_env.errors import PlacementError
+
+    env = make(obs_mode="state", n_distractors=3, distance_range=(0.5, 0.62))
+    seeds = {env.reset(seed=seed)[1]["scene_seed"] for seed in range(4)}
+    assert len(seeds) == 4
+    with pytest.raises(PlacementError, match="could not place"):
+        env.reset(options={"scene_seed": 0})  # seed 0 cannot place them (1, 3, 4 can)
+    env.close()
+    crowded = make(obs_mode="state", n_distractors=4, distance_range=(0.5, 0.53))
+    with pytest.raises(PlacementError, match="drawn scene seeds"):
+        crowded.reset(seed=0)
+    crowded.close()
+
+
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec(mode) -> None:
     kwargs = {"context": "spawn"} if mode == "async" else {}

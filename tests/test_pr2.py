@@ -156,3 +156,30 @@ def test_camera_errors_name_what_was_wrong(model: mujoco.MjModel) -> None:
         camera_intrinsics(model, HEAD_CAMERA, 640, 640)
     with pytest.raises(ValueError, match="positive"):
         camera_intrinsics(model, HEAD_CAMERA, 0, 480)
+
+
+def test_servos_at_the_scene_timestep_move_as_at_half_of_it(model: mujoco.MjModel) -> None:
+    """The timestep is chosen for speed (8 ms): a step command to the torso and to each
+    right-arm joint gives the same motion as with a 4 ms step, settles, and rings no more."""
+    assert model.opt.timestep == pytest.approx(0.008)
+    fine = transgrasp_env.load_pr2()
+    fine.opt.timestep = model.opt.timestep / 2
+    for name in ("torso_lift_joint", *arm_joints("right")):
+        step = 0.05 if name == "torso_lift_joint" else 0.3
+        paths = []
+        for m in (model, fine):
+            data = _home_data(m)
+            actuator = next(a for a in range(m.nu) if m.actuator_trnid[a, 0] == m.joint(name).id)
+            qadr = m.joint(name).qposadr[0]
+            start = data.qpos[qadr]
+            data.ctrl[actuator] = start + step
+            samples = []
+            for k in range(round(3.0 / m.opt.timestep)):
+                mujoco.mj_step(m, data)
+                if (k + 1) % round(0.04 / m.opt.timestep) == 0:  # every control step
+                    samples.append((data.qpos[qadr] - start) / step)
+            paths.append(np.array(samples))
+        coarse, reference = paths
+        assert np.max(np.abs(coarse - reference)) < 0.06, name  # the same motion
+        assert abs(coarse[-1] - 1.0) < 0.01, name  # settled on the command
+        assert np.max(coarse) <= np.max(reference) + 0.02, name  # no extra overshoot

@@ -67,7 +67,7 @@ press on the target, `h` its lift height (m).
 ## Episode end
 
 `terminated`: success, or a glass object broken (a pad pressing beyond the object's break
-force, checked after every 4 ms physics step). `truncated`: `max_episode_steps=250`
+force, checked after every 8 ms physics step). `truncated`: `max_episode_steps=250`
 (10 s at the 25 Hz control rate) from the registration. In `grasp_pose` mode a failed
 attempt does not end the episode; the next action tries again from where the arm is.
 
@@ -88,7 +88,8 @@ attempt does not end the episode; the next action tries again from where the arm
 | `render_width`, `render_height` | 640, 480 | size of rendered frames |
 | `scene_cache_size` | 4 | compiled scenes kept for reuse |
 
-`reset(options=...)`: `scene_seed` (build that scene instead of drawing one), `target`
+`reset(options=...)`: `scene_seed` (build that scene instead of drawing one; a seed whose
+objects cannot be placed raises `PlacementError`, a drawn one is drawn again), `target`
 (override the kwarg for this episode), `record_frames` (see Info).
 
 Seeding: `reset(seed=s)` seeds the env's `np_random`; the scene seed, the target draw
@@ -104,6 +105,7 @@ context inherited through `fork` hangs).
 
 from __future__ import annotations
 
+import math
 import os
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
@@ -121,7 +123,7 @@ from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
 from transgrasp_env.envs.pad_contacts import PadContacts
-from transgrasp_env.errors import TransGraspError
+from transgrasp_env.errors import PlacementError, TransGraspError
 from transgrasp_env.objects import THESIS_OBJECTS
 from transgrasp_env.pr2.model import load_pr2
 from transgrasp_env.pr2.names import HEAD_CAMERA, TORSO_JOINT, arm_joints, tool_frame
@@ -130,7 +132,8 @@ from transgrasp_env.sensors import KinectConfig, KinectSensor
 
 OVERVIEW_CAMERA = "overview"
 BASE_BODY = "base_footprint"
-CONTROL_DT = 0.04  # s: 25 Hz, 10 physics steps of 4 ms
+SCENE_DRAWS = 20  # scene seeds drawn at a reset before giving up on the scene options
+CONTROL_DT = 0.04  # s: 25 Hz, 5 physics steps of 8 ms
 LIFTED = 0.10  # m of the target's bottom above the table for success
 HELD_FORCE = 0.1  # N each pad presses on the target for it to count as held
 OBS_MODES = ("rgbd", "state")
@@ -150,13 +153,18 @@ def _bare_pr2() -> mujoco.MjModel:
 
 
 def _rotation(rotvec: np.ndarray) -> np.ndarray:
-    """Rodrigues: the rotation matrix of a rotation vector."""
-    angle = float(np.sqrt(rotvec @ rotvec))
+    """Rodrigues: the rotation matrix of a rotation vector (scalar arithmetic: it runs at
+    every ee_delta step, where numpy's per-call cost on 3-vectors dominates)."""
+    x, y, z = (float(v) for v in rotvec)
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
         return np.eye(3)
-    k = rotvec / angle
-    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * (cross @ cross)
+    x, y, z = x / angle, y / angle, z / angle
+    s, c = math.sin(angle), math.cos(angle)
+    t = 1.0 - c
+    return np.array([[c + x * x * t, x * y * t - z * s, x * z * t + y * s],
+                     [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
+                     [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
 
 
 def _pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
@@ -286,6 +294,18 @@ class PR2GlassGraspEnv(gym.Env):
         return spaces.Box(low, high, dtype=np.float32)
 
     # ----------------------------------------------------------------- scene
+    def _load_drawn_scene(self) -> None:
+        """A scene from a seed drawn from the env's generator; a seed whose objects cannot all
+        be placed (about 1 in 300 with the defaults) is passed over for the next draw."""
+        for _ in range(SCENE_DRAWS):
+            try:
+                return self._load_scene(int(self.np_random.integers(0, 2**31 - 1)))
+            except PlacementError:
+                continue
+        raise PlacementError(f"none of {SCENE_DRAWS} drawn scene seeds could place the objects "
+                             f"with {self.scene_options}: use fewer objects or a wider "
+                             "distance_range")
+
     def _load_scene(self, scene_seed: int) -> None:
         if scene_seed in self._scenes:
             self._scenes.move_to_end(scene_seed)
@@ -343,10 +363,10 @@ class PR2GlassGraspEnv(gym.Env):
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; known: scene_seed, "
                              f"target, record_frames")
-        scene_seed = options.get("scene_seed")
-        if scene_seed is None:
-            scene_seed = int(self.np_random.integers(0, 2**31 - 1))
-        self._load_scene(int(scene_seed))
+        if options.get("scene_seed") is not None:
+            self._load_scene(int(options["scene_seed"]))
+        else:
+            self._load_drawn_scene()
         self.data = mujoco.MjData(self.scene.model)
         self.scene.reset(self.data)
         if self._viewer is not None:  # the viewer shows one MjData: reopen on the new one
@@ -426,12 +446,13 @@ class PR2GlassGraspEnv(gym.Env):
         else:
             data.ctrl[self._arm_actuators] = action[:8]
             opening = action[8]
-        self._gripper.command(model, data, float(np.clip(opening, 0.0, self.max_opening)))
+        self._gripper.command(model, data, min(max(float(opening), 0.0), self.max_opening))
 
     def _physics_step(self) -> None:
         mujoco.mj_step(self.scene.model, self.data)
         self._forces = self._pads.forces(self.scene.model, self.data)
-        self._broken |= self._forces.max(axis=1) > self._break_force
+        if self._forces.any():  # most steps no pad touches anything
+            self._broken |= self._forces.max(axis=1) > self._break_force
 
     def _grasp(self, action: np.ndarray) -> None:
         pose_base, opening = grasp_pose_from_action(action)

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
-from transgrasp_env.errors import SceneError
+from transgrasp_env.errors import PlacementError, SceneError
 from transgrasp_env.objects import (OPTICAL_CLASSES, THESIS_OBJECTS, ObjectDefinition,
                                     list_objects, load_object)
 from transgrasp_env.pr2.head import look_at
@@ -172,7 +172,7 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
         if _all_in_view(spots, heights, table, robot_qpos):
             break
     else:
-        raise SceneError(
+        raise PlacementError(
             f"could not place {len(chosen)} objects at {near}-{far} m from the robot, apart and "
             f"in the head camera's view, in {attempts} attempts: use fewer objects or a wider "
             "distance_range")
