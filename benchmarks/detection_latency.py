@@ -1,8 +1,8 @@
 """Per-stage latency of transparent-object detection on rendered 640×480 Kinect frames.
 
 Usage: python benchmarks/detection_latency.py [--frames N] [--repeats R]
-Prints a markdown table: median milliseconds per stage, per method, and the total against
-the 100 ms target for the thesis method (one core).
+Prints a markdown table: median milliseconds per stage, per method (the thesis method also
+with the five glass objects' models), and the total against the 100 ms target (one core).
 """
 
 from __future__ import annotations
@@ -17,12 +17,14 @@ import numpy as np  # noqa: E402
 
 import transgrasp_env  # noqa: E402,F401  (before mujoco)
 import mujoco  # noqa: E402
-from perception import METHODS, detect  # noqa: E402
+from perception import detect  # noqa: E402
 from transgrasp_env import build_scene  # noqa: E402
+from transgrasp_env.experiments.detection_eval import EVAL_METHODS, glass_models  # noqa: E402
 from transgrasp_env.sensors import KinectSensor  # noqa: E402
 
 TARGET_MS = 100.0
-STAGES = ("candidates", "plane", "split", "highlights", "grabcut", "classification", "total")
+STAGES = ("candidates", "plane", "split", "highlights", "grabcut", "classification", "models",
+          "total")
 
 
 def render(seed: int):
@@ -42,11 +44,13 @@ def main() -> None:
     cv2.setNumThreads(1)  # one core
     frames = [render(seed) for seed in range(args.frames)]
     rows = []
-    for method in METHODS:
+    models = glass_models()
+    for method, (name, with_models) in EVAL_METHODS.items():
         timings: dict[str, list[float]] = {stage: [] for stage in STAGES}
         for frame in frames:
             for _ in range(args.repeats):
-                result = detect(frame.rgb, frame.depth, frame.K, method)
+                result = detect(frame.rgb, frame.depth, frame.K, name,
+                                models=models if with_models else ())
                 for stage in STAGES:
                     if stage in result.timings:
                         timings[stage].append(result.timings[stage] * 1000.0)

@@ -18,7 +18,8 @@ import numpy as np
 
 from perception import detect, overlay_picture
 from transgrasp_env import build_scene
-from transgrasp_env.experiments.detection_eval import DetectionEvalConfig, eval_frame
+from transgrasp_env.experiments.detection_eval import (EVAL_METHODS, DetectionEvalConfig,
+                                                       eval_frame, glass_models)
 from transgrasp_env.sensors import KinectSensor
 from transgrasp_env.control import run_grasp
 from transgrasp_env.sensors.preview import frame_picture, object_picture
@@ -50,14 +51,17 @@ def grasp_video(path: Path, seed: int = 1, target: str = "goblet_a") -> None:
 
 
 def detection_picture(path: Path, seed: int = 1002) -> None:
-    """Sensor depth (holes red) | thesis method | Lysenkov baseline on one held-out scene:
-    accepted silhouettes green, rejected ones thin red (the thesis's Fig. 6.3 style)."""
+    """Sensor depth (holes red) | thesis method | with the glass models | Lysenkov baseline
+    on one held-out scene: accepted silhouettes green, rejected ones thin red (the thesis's
+    Fig. 6.3 style)."""
     frame, _ = eval_frame(seed, DetectionEvalConfig())
     holes = frame.rgb.copy()
     holes[np.isnan(frame.depth)] = (220, 40, 40)
     panels = [holes] + [overlay_picture(frame.rgb, detect(frame.rgb, frame.depth, frame.K,
-                                                          method=method))
-                        for method in ("thesis", "lysenkov")]
+                                                          method=EVAL_METHODS[m][0],
+                                                          models=glass_models()
+                                                          if EVAL_METHODS[m][1] else ()))
+                        for m in ("thesis", "thesis_models", "lysenkov")]
     iio.imwrite(path, np.hstack(panels)[::2, ::2])
     print(f"wrote {path}")
 

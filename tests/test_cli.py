@@ -37,3 +37,23 @@ def test_capture_command_records_a_frame_perception_can_read(tmp_path, capsys) -
     assert frame.rgb.shape == (120, 160, 3) and frame.depth.shape == (120, 160)
     assert 0.01 < np.isnan(frame.depth).mean() < 0.9
     assert "without depth" in capsys.readouterr().out
+
+
+def test_detect_command_on_a_recorded_frame_with_and_without_models(tmp_path, capsys) -> None:
+    frames = tmp_path / "frames"
+    assert main(["capture", "--seed", "2", "--out", str(frames), "--width", "320",
+                 "--height", "240"]) == 0
+    files = [str(frames / f"seed0002_{part}") for part in ("rgb.png", "depth.png",
+                                                           "intrinsics.json")]
+    arguments = ["detect", "--rgb", files[0], "--depth", files[1], "--intrinsics", files[2]]
+    assert main([*arguments, "--out", str(tmp_path / "free")]) == 0
+    assert main([*arguments, "--out", str(tmp_path / "models"), "--models", "goblet_a",
+                 "goblet_b", "beaker_250ml", "graduated_cylinder_100ml",
+                 "test_tube_16x150"]) == 0
+    free = json.loads((tmp_path / "free" / "seed0002_thesis_candidates.json").read_text())
+    known = json.loads((tmp_path / "models" / "seed0002_thesis_candidates.json").read_text())
+    assert free["candidates"] and known["candidates"]
+    assert all("model_fit" in c["scores"] for c in known["candidates"])
+    assert not any("model_fit" in c["scores"] for c in free["candidates"])
+    assert main([*arguments, "--out", str(tmp_path / "bad"), "--models", "no_such_glass"]) == 2
+    assert "no_such_glass" in capsys.readouterr().err

@@ -15,7 +15,10 @@ from perception.detection.candidates import depth_holes
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask, perimeter_curve
 from perception.detection.hole_split import split_holes
-from perception.detection.table_plane import fit_table_plane
+from perception.detection.overlap_split import separate_overlapping
+from perception.detection.table_plane import TablePlane, fit_table_plane
+from perception.detection.upright_models import (TableFrame, UprightModel, foot_behind_pixel,
+                                                 silhouette)
 from perception.detection.transparency import (darkening, see_through_fraction,
                                                transparency_scores)
 
@@ -297,6 +300,86 @@ def test_a_glass_hole_alone_is_not_split() -> None:
     holes = depth_holes(depth, CONFIG, CONFIG.min_area)
     plane = fit_table_plane(depth, K, CONFIG)
     assert split_holes(holes, rgb, plane.height_map(depth, K), CONFIG) == holes
+
+
+# --- known models: overlapping glass (ADDED) ---------------------------------------------
+
+BEAKER = UprightModel("beaker", np.array([[0.035, 0.0], [0.035, 0.095]]))
+TUBE = UprightModel("tube", np.array([[0.015, 0.0], [0.008, 0.01], [0.008, 0.15]]))
+
+
+def _table() -> TablePlane:
+    """The tilted table of `_plane_depth` as a TablePlane (everything inside its hull)."""
+    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
+    frame_basis = np.array([[1.0, 0.0, 0.0], np.cross(normal, [1.0, 0.0, 0.0])])
+    hull = np.array([[-9, -9], [9, -9], [9, 9], [-9, 9]], np.float32)
+    return TablePlane(normal=normal, offset=0.8, hull=hull, basis=frame_basis,
+                      inlier_count=1000)
+
+
+def _standing(model: UprightModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
+    """Full-frame (240 x 320) silhouette of `model` whose foot's front is seen at (u, v)."""
+    frame = TableFrame.of(plane)
+    foot = foot_behind_pixel(u, v, plane, K, model.foot_radius, frame)
+    template, (row, col) = silhouette(model, foot, frame, K)
+    out = np.zeros((240, 320), bool)
+    out[row:row + template.shape[0], col:col + template.shape[1]] = template
+    return out
+
+
+def _box(mask: np.ndarray) -> tuple[int, int, int, int]:
+    rows, cols = np.nonzero(mask)
+    return (int(cols.min()), int(rows.min()), int(cols.max() - cols.min() + 1),
+            int(rows.max() - rows.min() + 1))
+
+
+def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> None:
+    plane = _table()
+    beaker = _standing(BEAKER, 150, 200, plane)
+    tube = _standing(TUBE, 168, 178, plane)  # behind, to the right, overlapping in the image
+    merged = beaker | tube
+    assert np.count_nonzero(beaker & tube) > 50
+    fit = separate_overlapping(merged, _box(merged), plane, K, (BEAKER, TUBE), CONFIG)
+    assert len(fit.pieces) == 2
+    front, back = fit.pieces
+    assert _iou(front, beaker) > 0.85  # the nearer beaker keeps the shared pixels
+    assert _iou(back, tube & ~beaker) > 0.7
+    assert np.array_equal(front | back, merged)
+
+
+def test_one_glass_silhouette_stays_whole_and_a_shadow_strip_fits_no_model() -> None:
+    plane = _table()
+    beaker = _standing(BEAKER, 150, 200, plane)
+    fit = separate_overlapping(beaker, _box(beaker), plane, K, (BEAKER, TUBE), CONFIG)
+    assert len(fit.pieces) == 1 and fit.iou > 0.9
+    strip = np.zeros((240, 320), bool)
+    strip[196:204, 60:200] = True  # a long low strip along the table, like a shadow
+    fit = separate_overlapping(strip, _box(strip), plane, K, (BEAKER, TUBE), CONFIG)
+    assert fit.pieces[0] is strip and fit.iou < CONFIG.overlap_min_fit
+
+
+def test_detection_does_not_depend_on_opencvs_global_random_state() -> None:
+    image = textured_background()
+    depth = np.full((240, 320), 1.0, np.float32)
+    hole = disc(240, 320, 160, 120, 30)
+    depth[hole] = np.nan
+    image[hole] = (235, 235, 240)
+    image[105:135, 150:154] = 255  # a highlight
+    first = detect(image, depth, K)
+    cv2.randu(np.zeros(100, np.float32), 0, 1)  # anything else drawing from OpenCV's RNG
+    again = detect(image, depth, K)
+    assert len(first.candidates + first.rejected) >= 1
+    assert [c.mask.tobytes() for c in first.candidates] == [c.mask.tobytes()
+                                                           for c in again.candidates]
+    assert [c.mask.tobytes() for c, _ in first.rejected] == [c.mask.tobytes()
+                                                             for c, _ in again.rejected]
+
+
+def test_models_must_be_upright_models() -> None:
+    with pytest.raises(TypeError, match="UprightModel"):
+        detect(textured_background(), np.ones((240, 320), np.float32), K, models=["goblet"])
+    with pytest.raises(ValueError, match="profile"):
+        UprightModel("flat", np.array([0.03, 0.1]))
 
 
 def test_see_through_config_is_validated():

@@ -76,7 +76,11 @@ def _detect(args: argparse.Namespace) -> int:
     from perception.overlay import detection_to_json, overlay_picture
 
     frame = read_rgbd(args.rgb, args.depth, args.intrinsics)
-    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method)
+    models = ()
+    if args.models:
+        from transgrasp_env.experiments.detection_eval import glass_models
+        models = glass_models(args.models)
+    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models)
     args.out.mkdir(parents=True, exist_ok=True)
     stem = args.rgb.stem.removesuffix("_rgb")
     overlay_path = args.out / f"{stem}_{args.method}_overlay.png"
@@ -169,6 +173,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="16-bit depth PNG in millimetres, 0 = no reading")
     detect.add_argument("--intrinsics", type=Path, required=True, help='JSON with "K" (3x3)')
     detect.add_argument("--method", default="thesis", choices=["thesis", "lysenkov"])
+    detect.add_argument("--models", nargs="+", default=[], metavar="OBJECT",
+                        help="glass objects that may be in view (library names or object "
+                             "files): the thesis method then splits overlapping glass and "
+                             "rejects silhouettes none of them fits")
     detect.add_argument("--out", type=Path, default=Path("runs/detect"))
     detect.set_defaults(run=_detect)
 
@@ -186,7 +194,10 @@ def build_parser() -> argparse.ArgumentParser:
     detection.add_argument("--scenes", type=int, default=60)
     detection.add_argument("--seed-start", type=int, default=1000)
     detection.add_argument("--out", type=Path, default=Path("runs/eval/detection.json"))
-    detection.add_argument("--methods", nargs="+", default=["thesis", "lysenkov"])
+    detection.add_argument("--methods", nargs="+",
+                           default=["thesis", "thesis_models", "lysenkov"],
+                           help="thesis, thesis_models (the thesis method given the glass "
+                                "objects' models), lysenkov")
     detection.add_argument("--width", type=int, default=640)
     detection.add_argument("--height", type=int, default=480)
     detection.set_defaults(run=_eval_detection)

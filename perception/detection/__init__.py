@@ -2,5 +2,6 @@
 
 from perception.detection.config import DetectionConfig
 from perception.detection.detector import METHODS, Candidate, Detection, detect
+from perception.detection.upright_models import UprightModel
 
-__all__ = ["METHODS", "Candidate", "Detection", "DetectionConfig", "detect"]
+__all__ = ["METHODS", "Candidate", "Detection", "DetectionConfig", "UprightModel", "detect"]

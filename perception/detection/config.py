@@ -61,6 +61,13 @@ class DetectionConfig:
       drops the holes along the table's edge. Tuning seeds 0-59, all changes together:
       recall 0.58 -> 0.81, precision 0.86 -> 0.88 (the step-by-step figures above were
       measured on the frames of the sensor's earlier edge dropout, 0.5 instead of 0.3).
+    - known objects (ADDED, `overlap_*`, `overlap_split.py`; only when `detect` is given
+      `models`): each accepted silhouette is explained by up to `overlap_max_objects`
+      upright models on the table plane; overlapping glass is split between the objects
+      and a silhouette that fits with IoU < `overlap_min_fit` is rejected. Tuning seeds
+      0-59: recall 0.786 -> 0.883, precision 0.860 -> 0.941 (splitting alone: 0.876 /
+      0.870; fit size 48/64/80 px gave 0.876/0.883/0.869 recall). Upright objects only: a
+      glass lying on its side fits no model and is rejected.
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
       the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
       on the table plane behind it, while readings on steel or dark objects lie on their
@@ -91,6 +98,14 @@ class DetectionConfig:
     split_median_px: int = 5  # ADDED: median filter (odd px) on that difference
     split_surface_height: float = 0.04  # ADDED: m above the table: a reading on an object
     split_min_fraction: float = 0.1  # ADDED: split only when this much of a hole is opaque
+
+    # --- glass in front of glass, with known models (ADDED, `overlap_split.py`) ---------
+    overlap_fit_size: int = 64  # ADDED: px of a silhouette's longer side in the model fit
+    overlap_min_gain: float = 0.1  # ADDED: two objects must explain the silhouette this much
+    # better (IoU) than one, ...
+    overlap_min_exclusive: float = 0.4  # ADDED: ... the second adding this much of its own
+    overlap_min_fit: float = 0.4  # ADDED: reject a silhouette no known object fits this well
+    overlap_max_objects: int = 3  # ADDED: at most this many objects explain one silhouette
 
     # --- GrabCut -------------------------------------------------------------------------
     grabcut_iterations: int = 2  # thesis code
@@ -142,6 +157,16 @@ class DetectionConfig:
                              f"got {self.split_median_px}")
         if not 0 <= self.split_min_fraction <= 1:
             raise ValueError("DetectionConfig.split_min_fraction must be in 0..1")
+        if self.overlap_max_objects < 1:
+            raise ValueError(f"DetectionConfig.overlap_max_objects must be >= 1, got "
+                             f"{self.overlap_max_objects}")
+        if self.overlap_fit_size < 8:
+            raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
+                             f"{self.overlap_fit_size}")
+        for name in ("overlap_min_exclusive", "overlap_min_fit"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"DetectionConfig.{name} must be in 0..1, got "
+                                 f"{getattr(self, name)}")
         if not 0 <= self.min_see_through <= 1:
             raise ValueError("DetectionConfig.min_see_through must be in 0..1")
         if self.see_through_tolerance <= 0:

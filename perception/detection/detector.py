@@ -6,7 +6,9 @@ thesis   : depth holes -> (ADDED) opaque neighbours cut off each hole -> keep th
            transparency score (CS, SD, HL) > threshold, and (ADDED) the depth readings
            inside lie on the table plane (see-through), the silhouette is not much
            darker than its surroundings, and its base is over the table -> (ADDED)
-           touching silhouettes joined.
+           touching silhouettes joined -> (ADDED, only when given models of the glass
+           objects) a silhouette no model fits is rejected, one that two overlapping
+           objects explain better than one is split between them.
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -14,6 +16,7 @@ lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import cv2
@@ -24,7 +27,9 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.hole_split import split_holes
+from perception.detection.overlap_split import separate_overlapping
 from perception.detection.table_plane import TablePlane, fit_table_plane
+from perception.detection.upright_models import UprightModel
 from perception.detection.transparency import (_bounds, boundary_window, darkening,
                                                holds_highlight, local_highlight, ring_window,
                                                see_through_fraction,
@@ -109,7 +114,7 @@ def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cu
 
 
 def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
-                   timings: dict[str, float]) -> Detection:
+                   models: tuple[UprightModel, ...], timings: dict[str, float]) -> Detection:
     clock = time.perf_counter()
     holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
     timings["candidates"] = time.perf_counter() - clock
@@ -177,6 +182,23 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
             rejected.append((candidate, reason))
     accepted = _joined_when_touching(accepted)
     timings["classification"] = time.perf_counter() - clock
+
+    if models and plane is not None:
+        clock = time.perf_counter()
+        explained: list[Candidate] = []
+        for candidate in accepted:
+            fit = separate_overlapping(candidate.mask, candidate.bbox, plane, K, models, config)
+            scores = dict(candidate.scores, model_fit=fit.iou)
+            if fit.iou < config.overlap_min_fit:
+                rejected.append((make_candidate(candidate.mask, scores),
+                                 f"no glass model fits (IoU {fit.iou:.2f})"))
+            elif len(fit.pieces) == 1:
+                explained.append(make_candidate(candidate.mask, scores))
+            else:
+                explained += [make_candidate(piece, dict(scores, overlap_pieces=float(len(fit.pieces))))
+                              for piece in fit.pieces]
+        accepted = explained
+        timings["models"] = time.perf_counter() - clock
     return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
 
 
@@ -253,19 +275,29 @@ def _detect_lysenkov(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
 
 
 def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "thesis",
-           config: DetectionConfig | None = None) -> Detection:
-    """Transparent objects in one RGB-D frame by `method` ("thesis" or "lysenkov")."""
+           config: DetectionConfig | None = None,
+           models: Sequence[UprightModel] = ()) -> Detection:
+    """Transparent objects in one RGB-D frame by `method` ("thesis" or "lysenkov").
+
+    `models`: upright models of the glass objects that may be on the table; with them the
+    thesis method splits silhouettes of overlapping glass (`overlap_split.py`). Without,
+    detection is model-free, as in the thesis.
+    """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if config is not None and not isinstance(config, DetectionConfig):
         raise TypeError(f"config must be a DetectionConfig, got {type(config).__name__}")
     check_rgbd(rgb, depth, K)
     config = config or DetectionConfig()
+    models = tuple(models)
+    for model in models:
+        if not isinstance(model, UprightModel):
+            raise TypeError(f"models must be UprightModel instances, got {type(model).__name__}")
     K = np.asarray(K, dtype=np.float64)
     start = time.perf_counter()
     timings: dict[str, float] = {}
     if method == "thesis":
-        result = _detect_thesis(rgb, depth, K, config, timings)
+        result = _detect_thesis(rgb, depth, K, config, models, timings)
     else:
         result = _detect_lysenkov(rgb, depth, K, config, timings)
     timings["total"] = time.perf_counter() - start

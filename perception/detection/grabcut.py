@@ -16,6 +16,8 @@ import numpy as np
 
 from perception.detection.config import DetectionConfig
 
+GRABCUT_SEED = 0  # OpenCV's global generator is reset to this before every cut
+
 _KERNEL = np.ones((3, 3), np.uint8)
 SEEDINGS = ("thesis", "lysenkov")
 
@@ -69,6 +71,9 @@ def grabcut_region(rgb: np.ndarray, region: np.ndarray, bbox: tuple[int, int, in
     else:
         small_bgr, small = bgr, trimap.copy()
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    # GrabCut seeds its colour models by k-means from OpenCV's global random generator:
+    # without a fixed seed, a cut depends on whatever drew from it before
+    cv2.setRNGSeed(GRABCUT_SEED)
     cv2.grabCut(small_bgr, small, None, bgd, fgd, config.grabcut_iterations,
                 cv2.GC_INIT_WITH_MASK)
     foreground = ((small == cv2.GC_FGD) | (small == cv2.GC_PR_FGD)).astype(np.uint8)

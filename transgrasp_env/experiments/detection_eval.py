@@ -18,16 +18,27 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from perception.detection import METHODS, detect
+from perception.detection import UprightModel, detect
 from transgrasp_env.errors import SceneError
 from transgrasp_env.experiments.results_log import run_resumable, write_results
-from transgrasp_env.objects import THESIS_OBJECTS, list_objects
+from transgrasp_env.objects import THESIS_OBJECTS, list_objects, load_object
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
 
 DISTANCE_BANDS = ((0.45, 0.7), (0.6, 0.9), (0.8, 1.2))  # m, cycled through by seed
 THESIS_TABLE_6_1 = {"lysenkov": {"recall": 0.8611, "precision": 0.3824},
                     "thesis": {"recall": 0.8611, "precision": 0.9393}}
+# what each evaluated method runs: detect()'s method, and whether it is given the glass models
+EVAL_METHODS = {"thesis": ("thesis", False), "thesis_models": ("thesis", True),
+                "lysenkov": ("lysenkov", False)}
+METHOD_NAMES = {"thesis": "thesis method (GrabCut-based)",
+                "thesis_models": "thesis method + overlap split by known models",
+                "lysenkov": "Lysenkov et al. (baseline, [6])"}
+
+
+def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[UprightModel, ...]:
+    """Upright models (outer profiles) of the glass objects a scene may hold."""
+    return tuple(UprightModel(name, load_object(name).profile.array()) for name in names)
 
 
 @dataclass(frozen=True)
@@ -36,7 +47,7 @@ class DetectionEvalConfig:
 
     scenes: int = 60
     seed_start: int = 1000
-    methods: tuple[str, ...] = METHODS
+    methods: tuple[str, ...] = tuple(EVAL_METHODS)
     width: int = 640
     height: int = 480
     iou_threshold: float = 0.5
@@ -49,9 +60,9 @@ class DetectionEvalConfig:
             raise ValueError(f"scenes must be at least 1, got {self.scenes}")
         if self.seed_start < 0:
             raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
-        unknown = set(self.methods) - set(METHODS)
+        unknown = set(self.methods) - set(EVAL_METHODS)
         if unknown or not self.methods:
-            raise ValueError(f"methods must be among {METHODS}, got {self.methods}")
+            raise ValueError(f"methods must be among {tuple(EVAL_METHODS)}, got {self.methods}")
         if not 0 < self.iou_threshold <= 1:
             raise ValueError(f"iou_threshold must be in (0, 1], got {self.iou_threshold}")
 
@@ -149,8 +160,10 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
               "objects": [o.name for o in truth.objects],
               "hole_fraction": float(np.isnan(frame.depth).mean()), "methods": {}}
     for method in config.methods:
+        name, with_models = EVAL_METHODS[method]
         start = time.perf_counter()
-        detection = detect(frame.rgb, frame.depth, frame.K, method=method)
+        detection = detect(frame.rgb, frame.depth, frame.K, method=name,
+                           models=glass_models() if with_models else ())
         counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
                                   glass, opaque, config.iou_threshold)
         counts["seconds"] = time.perf_counter() - start
@@ -185,12 +198,11 @@ def summarise(records: Sequence[dict], config: DetectionEvalConfig) -> dict:
 
 def markdown_table(summary: dict) -> str:
     """Table 6.1's shape, with the thesis's figures beside ours."""
-    names = {"lysenkov": "Lysenkov et al. (baseline, [6])", "thesis": "thesis method (GrabCut-based)"}
     lines = ["| method | recall | precision | candidates | thesis recall | thesis precision |",
              "| --- | ---: | ---: | ---: | ---: | ---: |"]
     for method, result in summary["methods"].items():
-        paper = THESIS_TABLE_6_1[method]
-        lines.append(f"| {names[method]} | {result['recall']:.2%} | {result['precision']:.2%} | "
+        paper = THESIS_TABLE_6_1[EVAL_METHODS[method][0]]
+        lines.append(f"| {METHOD_NAMES[method]} | {result['recall']:.2%} | {result['precision']:.2%} | "
                      f"{result['candidates']} | {paper['recall']:.2%} | {paper['precision']:.2%} |")
     return (f"Transparent-candidate detection on {summary['scenes']} seeded scenes "
             f"(seeds {summary['seeds'][0]}–{summary['seeds'][-1]}):\n\n" + "\n".join(lines) + "\n")

@@ -1,0 +1,187 @@
+"""(ADDED) Known glass objects: a silhouette explained by one or two of them, and split.
+
+Two glass objects that overlap in the image leave a single hole in the depth image, and
+neither colour nor depth tells glass from glass; on the tuning scenes this was the largest
+cause of misses. With models of the objects (`UprightModel`), a silhouette is explained
+by the model, and the place on the table, whose silhouette overlaps it best (IoU over all
+image shifts at once, by template matching with the silhouette's longer side at
+`overlap_fit_size` pixels), then by a second model
+placed to best explain what is left (and a third, up to `overlap_max_objects`). While an
+added object explains the silhouette clearly better (`overlap_min_gain` in IoU) and adds
+enough of its own (`overlap_min_exclusive` of its silhouette outside the others), the
+silhouette is split: shared pixels go to the nearest object (lowest foot in the image:
+glass in front), the others to the object whose silhouette holds them or lies nearest.
+
+A silhouette that the objects do not explain even roughly (IoU under `overlap_min_fit`)
+is not made of the known glass objects: the detector rejects it (on the tuning scenes every
+correct candidate fit with IoU >= 0.57 for 19 in 20 of them, most false ones under 0.4).
+
+Shifting a template stands for moving the object along the table; the templates are drawn
+where the silhouette's foot is, so the perspective is right where it matters.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from perception.detection.config import DetectionConfig
+from perception.detection.table_plane import TablePlane
+from perception.detection.upright_models import (TableFrame, UprightModel, foot_behind_pixel,
+                                                 silhouette)
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """How well known objects explain a silhouette, and the silhouette as their pieces."""
+
+    iou: float  # IoU of the objects' silhouettes together (0: no model could be placed)
+    pieces: list[np.ndarray]  # [mask], or one full-frame mask per object (nearest first)
+
+
+def separate_overlapping(mask: np.ndarray, bbox: tuple[int, int, int, int], plane: TablePlane,
+                         K: np.ndarray, models: Sequence[UprightModel], config: DetectionConfig
+                         ) -> ModelFit:
+    """`mask` (its box `bbox` = x, y, w, h) explained by up to `overlap_max_objects` of
+    `models`."""
+    x0, y0, w, h = bbox
+    if w == 0 or h == 0 or not models:
+        return ModelFit(0.0, [mask])
+    scale = min(1.0, config.overlap_fit_size / max(w, h))
+    crop = mask[y0:y0 + h, x0:x0 + w]
+    rows, cols = np.nonzero(crop)
+    rows, cols = rows + y0, cols + x0
+    small = cv2.resize(crop.astype(np.uint8), None, fx=scale, fy=scale,
+                       interpolation=cv2.INTER_NEAREST).astype(bool)
+    if not small.any():
+        return ModelFit(0.0, [mask])
+    base = rows >= rows.max() - 2
+    templates = _templates(models, float(cols[base].mean()), float(rows.max()), plane, K,
+                           scale)
+    if not templates:
+        return ModelFit(0.0, [mask])
+    first_iou, first = _best_single(small, templates, config.overlap_min_exclusive)
+    placed, explained_iou = [first], first_iou
+    while len(placed) < config.overlap_max_objects and 1.0 - explained_iou >= config.overlap_min_gain:
+        union = np.logical_or.reduce(placed)
+        next_iou, next_one = _best_next(small, union, templates, config.overlap_min_exclusive)
+        if next_one is None or next_iou - explained_iou < config.overlap_min_gain:
+            break
+        placed.append(next_one)
+        explained_iou = next_iou
+    if len(placed) == 1:
+        return ModelFit(explained_iou, [mask])
+    placed.sort(key=lambda s: -np.flatnonzero(s.any(axis=1)).max())  # nearest (lowest) first
+    pieces = [_to_frame(piece, crop, mask.shape, (y0, x0))
+              for piece in _assign(crop, [_full(p, crop.shape) for p in placed])]
+    if any(np.count_nonzero(p) < config.min_area for p in pieces):
+        return ModelFit(first_iou, [mask])
+    return ModelFit(explained_iou, pieces)
+
+
+def _templates(models: Sequence[UprightModel], u: float, v: float, plane: TablePlane,
+               K: np.ndarray, scale: float) -> list[np.ndarray]:
+    """Each model's silhouette (float32, at `scale`) standing where pixel (u, v) is its foot's
+    front."""
+    frame = TableFrame.of(plane)
+    out = []
+    for model in models:
+        foot = foot_behind_pixel(u, v, plane, K, model.foot_radius, frame)
+        if foot is None:
+            continue
+        template, _ = silhouette(model, foot, frame, K, scale)
+        if template.any():
+            out.append(template.astype(np.float32))
+    return out
+
+
+def _padding(template: np.ndarray, overlap: float) -> tuple[int, int]:
+    """How far (rows, cols) a template may stick out of the image: placements that keep at
+    least `overlap` of its height and width over the image."""
+    return tuple(int(np.ceil((1.0 - overlap) * n)) for n in template.shape)
+
+
+def _match(image: np.ndarray, template: np.ndarray, overlap: float) -> np.ndarray:
+    """Σ image·template at every placement (see `_padding`); placement (i, j) puts the
+    template's top-left at (i − pad_rows, j − pad_cols) of the image."""
+    pr, pc = _padding(template, overlap)
+    padded = np.zeros((image.shape[0] + 2 * pr, image.shape[1] + 2 * pc), np.float32)
+    padded[pr:pr + image.shape[0], pc:pc + image.shape[1]] = image
+    return cv2.matchTemplate(padded, template, cv2.TM_CCORR)
+
+
+def _placed(template: np.ndarray, at: tuple[int, int], shape: tuple[int, int],
+            overlap: float) -> np.ndarray:
+    """bool image of `shape` with `template` at placement `at` (see `_match`)."""
+    pr, pc = _padding(template, overlap)
+    th, tw = template.shape
+    out = np.zeros((shape[0] + 2 * pr + th, shape[1] + 2 * pc + tw), bool)
+    out[at[0]:at[0] + th, at[1]:at[1] + tw] = template > 0
+    return out[pr:pr + shape[0], pc:pc + shape[1]]
+
+
+def _best_single(small: np.ndarray, templates: list[np.ndarray], overlap: float
+                 ) -> tuple[float, np.ndarray]:
+    """The best IoU of one placed template with the silhouette, and that placement."""
+    area = float(np.count_nonzero(small))
+    best_iou, best = -1.0, None
+    for template in templates:
+        inter = _match(small, template, overlap)
+        iou = inter / (area + float(template.sum()) - inter)
+        at = np.unravel_index(int(np.argmax(iou)), iou.shape)
+        if iou[at] > best_iou:
+            best_iou, best = float(iou[at]), _placed(template, at, small.shape, overlap)
+    return best_iou, best
+
+
+def _best_next(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray],
+               min_exclusive: float) -> tuple[float, np.ndarray | None]:
+    """The best IoU of (placed ∪ one more placed template) with the silhouette, the new one
+    covering at least `min_exclusive` of its own area where `placed` leaves silhouette."""
+    left = small & ~placed
+    either = small | placed
+    covered, union = float(np.count_nonzero(small & placed)), float(np.count_nonzero(either))
+    best_iou, best = -1.0, None
+    for template in templates:
+        area = float(template.sum())
+        gained = _match(left, template, min_exclusive)
+        outside = area - _match(either, template, min_exclusive)  # beyond both
+        iou = np.where(gained >= min_exclusive * area,
+                       (covered + gained) / (union + outside), -1.0)
+        at = np.unravel_index(int(np.argmax(iou)), iou.shape)
+        if iou[at] > best_iou:
+            best_iou, best = float(iou[at]), _placed(template, at, small.shape,
+                                                     min_exclusive)
+    return best_iou, (best if best_iou >= 0 else None)
+
+
+def _full(small_piece: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    return cv2.resize(small_piece.astype(np.uint8), (shape[1], shape[0]),
+                      interpolation=cv2.INTER_NEAREST).astype(bool)
+
+
+def _assign(crop: np.ndarray, silhouettes: list[np.ndarray]) -> list[np.ndarray]:
+    """The silhouette's pixels split between the objects (nearest first): a pixel goes to
+    the nearest object whose silhouette holds it; pixels of none to the nearest silhouette."""
+    pieces, taken = [], np.zeros(crop.shape, bool)
+    for silhouette_ in silhouettes:
+        pieces.append(crop & silhouette_ & ~taken)
+        taken |= silhouette_
+    rest = crop & ~taken
+    if rest.any():
+        distances = np.stack([cv2.distanceTransform((~s).astype(np.uint8), cv2.DIST_L2, 3)
+                              for s in silhouettes])
+        nearest = np.argmin(distances, axis=0)  # ties: the nearer object
+        for i, piece in enumerate(pieces):
+            piece |= rest & (nearest == i)
+    return pieces
+
+
+def _to_frame(piece: np.ndarray, crop: np.ndarray, shape: tuple[int, int],
+              origin: tuple[int, int]) -> np.ndarray:
+    out = np.zeros(shape, bool)
+    out[origin[0]:origin[0] + crop.shape[0], origin[1]:origin[1] + crop.shape[1]] = piece
+    return out
