@@ -1,7 +1,8 @@
 """Per-stage latency of transparent-object detection on rendered 640×480 Kinect frames.
 
 Usage: python benchmarks/detection_latency.py [--frames N] [--repeats R]
-Prints a markdown table: median milliseconds per stage, per method (the thesis method also
+Prints a markdown table: milliseconds per stage (median over frames of each frame's fastest
+run), per method (the thesis method also
 with the five glass objects' models), and the total against the 100 ms target (one core).
 """
 
@@ -43,20 +44,25 @@ def main() -> None:
     args = parser.parse_args()
     cv2.setNumThreads(1)  # one core
     frames = [render(seed) for seed in range(args.frames)]
-    rows = []
     models = glass_models()
-    for method, (name, with_models) in EVAL_METHODS.items():
-        timings: dict[str, list[float]] = {stage: [] for stage in STAGES}
-        for frame in frames:
-            for _ in range(args.repeats):
-                result = detect(frame.rgb, frame.depth, frame.K, name,
-                                models=models if with_models else ())
-                for stage in STAGES:
-                    if stage in result.timings:
-                        timings[stage].append(result.timings[stage] * 1000.0)
-        rows.append((method, {s: float(np.median(v)) for s, v in timings.items() if v}))
-    print(f"Detection latency, 640×480, {args.frames} frames × {args.repeats}, one core "
-          "(median ms)\n")
+    timings = {method: {stage: [] for stage in STAGES} for method in EVAL_METHODS}
+    for frame in frames:
+        runs: dict[str, list[dict]] = {method: [] for method in EVAL_METHODS}
+        for _ in range(args.repeats):  # methods interleaved: each meets the same machine
+            for method, (name, with_models) in EVAL_METHODS.items():
+                runs[method].append(detect(frame.rgb, frame.depth, frame.K, name,
+                                           models=models if with_models else ()).timings)
+        for method, method_runs in runs.items():
+            # the fastest of the repeats: what the code costs, not what this shared
+            # machine's neighbours cost at that moment
+            fastest = min(method_runs, key=lambda t: t["total"])
+            for stage in STAGES:
+                if stage in fastest:
+                    timings[method][stage].append(fastest[stage] * 1000.0)
+    rows = [(method, {s: float(np.median(v)) for s, v in stages.items() if v})
+            for method, stages in timings.items()]
+    print(f"Detection latency, 640×480, {args.frames} frames, fastest of {args.repeats} runs "
+          "each, one core (median over frames, ms)\n")
     print("| method | " + " | ".join(STAGES) + f" | vs {TARGET_MS:.0f} ms |")
     print("| --- " * (len(STAGES) + 2) + "|")
     for method, medians in rows:

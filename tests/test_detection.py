@@ -358,6 +358,31 @@ def test_one_glass_silhouette_stays_whole_and_a_shadow_strip_fits_no_model() -> 
     assert fit.pieces[0] is strip and fit.iou < CONFIG.overlap_min_fit
 
 
+def _ellipse(cx: int, cy: int, a: int, b: int) -> np.ndarray:
+    yy, xx = np.mgrid[:240, :320]
+    return ((xx - cx) / a) ** 2 + ((yy - cy) / b) ** 2 <= 1
+
+
+def test_a_glass_hole_without_highlight_is_kept_only_when_a_model_fits_it() -> None:
+    depth, _, _ = _plane_depth()
+    plane = _table()
+    rng = np.random.default_rng(3)
+    for shape, model_fits in ((_standing(BEAKER, 160, 200, plane), True),
+                              (_ellipse(160, 190, 70, 12), False)):  # a flat puddle
+        image = (0.8 * textured_background()).astype(np.uint8)  # no pixel near saturation
+        image[shape] = (150, 142, 138)  # flat, a little dimmer than the table: no highlight
+        hole_depth = depth.copy()
+        hole_depth[shape] = np.nan
+        islands = shape & (rng.random(shape.shape) < 0.05)  # the table seen through glass
+        hole_depth[islands] = depth[islands]
+        assert not detect(image, hole_depth, K).candidates  # no highlight: rejected
+        with_models = detect(image, hole_depth, K, models=(BEAKER, TUBE))
+        kept = [c for c in with_models.candidates if _iou(c.mask, shape) > 0.7]
+        assert bool(kept) == model_fits
+        if model_fits:
+            assert kept[0].scores["unlit"] == 1.0 and kept[0].scores["model_fit"] >= 0.6
+
+
 def test_detection_does_not_depend_on_opencvs_global_random_state() -> None:
     image = textured_background()
     depth = np.full((240, 320), 1.0, np.float32)

@@ -64,10 +64,14 @@ class DetectionConfig:
     - known objects (ADDED, `overlap_*`, `overlap_split.py`; only when `detect` is given
       `models`): each accepted silhouette is explained by up to `overlap_max_objects`
       upright models on the table plane; overlapping glass is split between the objects
-      and a silhouette that fits with IoU < `overlap_min_fit` is rejected. Tuning seeds
-      0-59: recall 0.786 -> 0.883, precision 0.860 -> 0.941 (splitting alone: 0.876 /
-      0.870; fit size 48/64/80 px gave 0.876/0.883/0.869 recall). Upright objects only: a
-      glass lying on its side fits no model and is rejected.
+      and a silhouette that fits with IoU < `overlap_min_fit` is rejected; a hole without
+      highlight goes on when it is not dark, sees through to the table and a model fits
+      it with IoU >= `unlit_min_fit` (GrabCut, then the tests but the score, whose HL term
+      it lacks). Tuning seeds 0-59: recall 0.786 -> 0.903, precision 0.860 -> 0.953
+      (splitting alone: 0.876 / 0.870; with the fit rejection at 0.4: 0.883 / 0.941; the
+      unlit holes: 0.914 / 0.943 at 0.4, 0.903 / 0.953 at 0.5; fit size 48/64/80 px gave
+      0.876/0.883/0.869 recall). Upright objects only: a glass lying on its side fits no
+      model and is rejected.
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
       the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
       on the table plane behind it, while readings on steel or dark objects lie on their
@@ -104,7 +108,9 @@ class DetectionConfig:
     overlap_min_gain: float = 0.1  # ADDED: two objects must explain the silhouette this much
     # better (IoU) than one, ...
     overlap_min_exclusive: float = 0.4  # ADDED: ... the second adding this much of its own
-    overlap_min_fit: float = 0.4  # ADDED: reject a silhouette no known object fits this well
+    overlap_min_fit: float = 0.5  # ADDED: reject a silhouette no known object fits this well
+    unlit_min_fit: float = 0.6  # ADDED: with models, a hole without highlight goes on (and is
+    # kept) when not dark, seen through, and a known object fits it this well
     overlap_max_objects: int = 3  # ADDED: at most this many objects explain one silhouette
 
     # --- GrabCut -------------------------------------------------------------------------
@@ -163,7 +169,7 @@ class DetectionConfig:
         if self.overlap_fit_size < 8:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
-        for name in ("overlap_min_exclusive", "overlap_min_fit"):
+        for name in ("overlap_min_exclusive", "overlap_min_fit", "unlit_min_fit"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"DetectionConfig.{name} must be in 0..1, got "
                                  f"{getattr(self, name)}")

@@ -8,7 +8,9 @@ thesis   : depth holes -> (ADDED) opaque neighbours cut off each hole -> keep th
            darker than its surroundings, and its base is over the table -> (ADDED)
            touching silhouettes joined -> (ADDED, only when given models of the glass
            objects) a silhouette no model fits is rejected, one that two overlapping
-           objects explain better than one is split between them.
+           objects explain better than one is split between them; a hole without
+           highlight goes on when it is not dark, sees through to the table and fits a
+           model closely (it then skips the score, whose HL term it lacks).
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -134,14 +136,19 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     highlights, threshold = highlight_mask(grey, config)
     rejected: list[tuple[Candidate, str]] = []
     lit: list[DepthHole] = []
+    unlit: list[DepthHole] = []  # with models: no highlight, but shaped like a known glass
     for hole in holes:
         if (holds_highlight(highlights, hole.mask, config)
                 or _window_local_highlight(grey, hole.mask, readings, config)):
             lit.append(hole)
+        elif models and _unlit_glass(hole, grey, depth, K, plane, models, config):
+            unlit.append(hole)
         else:
             rejected.append((_hole_candidate(hole, highlight=0.0,
                                              highlight_threshold=float(threshold)),
                              "no highlight"))
+    n_lit = len(lit)
+    lit += unlit
     timings["highlights"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
@@ -153,12 +160,14 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
-    for cut in cuts:
+    for index, cut in enumerate(cuts):
         scores, ring_c, rows, cols = _window_scores(grey, hsv, highlights, cut, config)
         scores["highlight_threshold"] = float(threshold)
         reason = None
         score = scores["transparency"]
-        if score <= config.transparency_threshold:
+        if index >= n_lit:  # no highlight: its score lacks the HL term; the model fit decides
+            scores["unlit"] = 1.0
+        elif score <= config.transparency_threshold:
             reason = f"score {score:.2f} <= {config.transparency_threshold}"
         if config.see_through:
             dark = darkening(grey[rows, cols], cut[rows, cols], ring_c)
@@ -189,7 +198,9 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
         for candidate in accepted:
             fit = separate_overlapping(candidate.mask, candidate.bbox, plane, K, models, config)
             scores = dict(candidate.scores, model_fit=fit.iou)
-            if fit.iou < config.overlap_min_fit:
+            needed = (config.unlit_min_fit if candidate.scores.get("unlit")
+                      else config.overlap_min_fit)
+            if fit.iou < needed:
                 rejected.append((make_candidate(candidate.mask, scores),
                                  f"no glass model fits (IoU {fit.iou:.2f})"))
             elif len(fit.pieces) == 1:
@@ -200,6 +211,24 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
         accepted = explained
         timings["models"] = time.perf_counter() - clock
     return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+
+
+def _unlit_glass(hole: DepthHole, grey: np.ndarray, depth: np.ndarray, K: np.ndarray,
+                 plane: TablePlane | None, models: tuple[UprightModel, ...],
+                 config: DetectionConfig) -> bool:
+    """Whether a hole without highlight may still be glass: not darker than its
+    surroundings, its readings on the table behind, and a known glass object's shape (the
+    cheap tests first: GrabCut is not spent on the holes of dark objects)."""
+    if plane is None:
+        return False
+    rows, cols, _, ring_c = ring_window(hole.mask)
+    if darkening(grey[rows, cols], hole.mask[rows, cols], ring_c) > config.max_darkening:
+        return False
+    fraction, _ = see_through_fraction(depth, K, plane.normal, plane.offset, hole.mask, config)
+    if fraction < config.min_see_through:
+        return False
+    fit = separate_overlapping(hole.mask, hole.bbox, plane, K, models, config)
+    return fit.iou >= config.unlit_min_fit
 
 
 def _stands_on(plane: TablePlane, mask: np.ndarray, K: np.ndarray) -> bool:
