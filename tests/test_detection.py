@@ -17,8 +17,7 @@ from perception.detection.highlights import highlight_mask, perimeter_curve
 from perception.detection.hole_split import split_holes
 from perception.detection.overlap_split import separate_overlapping
 from perception.detection.table_plane import TablePlane, fit_table_plane
-from perception.detection.upright_models import (TableFrame, UprightModel, foot_behind_pixel,
-                                                 silhouette)
+from perception.detection.upright_models import UprightModel, feet_behind_pixel, silhouette
 from perception.detection.transparency import (darkening, see_through_fraction,
                                                transparency_scores)
 
@@ -319,8 +318,8 @@ def _table() -> TablePlane:
 
 def _standing(model: UprightModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
     """Full-frame (240 x 320) silhouette of `model` whose foot's front is seen at (u, v)."""
-    frame = TableFrame.of(plane)
-    foot = foot_behind_pixel(u, v, plane, K, model.foot_radius, frame)
+    frame = plane.frame
+    (foot,) = feet_behind_pixel(u, v, plane, K, np.array([model.foot_radius]), frame)
     template, (row, col) = silhouette(model, foot, frame, K)
     out = np.zeros((240, 320), bool)
     out[row:row + template.shape[0], col:col + template.shape[1]] = template

@@ -30,8 +30,7 @@ import numpy as np
 
 from perception.detection.config import DetectionConfig
 from perception.detection.table_plane import TablePlane
-from perception.detection.upright_models import (TableFrame, UprightModel, foot_behind_pixel,
-                                                 silhouette)
+from perception.detection.upright_models import UprightModel, feet_behind_pixel, silhouette
 
 
 @dataclass(frozen=True)
@@ -86,12 +85,12 @@ def _templates(models: Sequence[UprightModel], u: float, v: float, plane: TableP
                K: np.ndarray, scale: float) -> list[np.ndarray]:
     """Each model's silhouette (float32, at `scale`) standing where pixel (u, v) is its foot's
     front."""
-    frame = TableFrame.of(plane)
+    frame = plane.frame
+    feet = feet_behind_pixel(u, v, plane, K, np.array([m.foot_radius for m in models]), frame)
+    if feet is None:
+        return []
     out = []
-    for model in models:
-        foot = foot_behind_pixel(u, v, plane, K, model.foot_radius, frame)
-        if foot is None:
-            continue
+    for model, foot in zip(models, feet):
         template, _ = silhouette(model, foot, frame, K, scale)
         if template.any():
             out.append(template.astype(np.float32))

@@ -8,11 +8,21 @@ ray, falls inside the convex hull of the plane's inlier points.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
 
 from perception.detection.config import DetectionConfig
+
+
+@dataclass(frozen=True)
+class TableFrame:
+    """Up (towards the camera's side of the table) and two axes along the table, camera frame."""
+
+    up: np.ndarray
+    across: np.ndarray
+    along: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -24,6 +34,15 @@ class TablePlane:
     hull: np.ndarray  # (M, 2) float32, convex hull in the plane basis (u, v)
     basis: np.ndarray  # (2, 3): u and v axes spanning the plane
     inlier_count: int
+
+    @cached_property
+    def frame(self) -> TableFrame:
+        """Axes for objects standing on the table: up is the camera's side of the plane."""
+        up = self.normal * (1.0 if self.offset > 0 else -1.0)
+        seed = np.array([1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        across = np.cross(up, seed)
+        across /= np.linalg.norm(across)
+        return TableFrame(up=up, across=across, along=np.cross(up, across))
 
     def to_plane(self, points: np.ndarray) -> np.ndarray:
         """(N, 3) camera points -> (N, 2) plane coordinates."""

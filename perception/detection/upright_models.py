@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from perception.detection.table_plane import TablePlane
+from perception.detection.table_plane import TableFrame, TablePlane
 
 RING_POINTS = 16  # points around each profile ring: a 16-gon is within 2 % of the circle
 
@@ -42,28 +42,13 @@ class UprightModel:
         return float(self.profile[0, 0])
 
 
-@dataclass(frozen=True)
-class TableFrame:
-    """Up (towards the camera's side of the table) and two axes along the table, camera frame."""
-
-    up: np.ndarray
-    across: np.ndarray
-    along: np.ndarray
-
-    @classmethod
-    def of(cls, plane: TablePlane) -> "TableFrame":
-        up = plane.normal * (1.0 if plane.offset > 0 else -1.0)  # the camera is above
-        seed = np.array([1.0, 0.0, 0.0]) if abs(up[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        across = np.cross(up, seed)
-        across /= np.linalg.norm(across)
-        return cls(up=up, across=across, along=np.cross(up, across))
-
-
-def foot_behind_pixel(u: float, v: float, plane: TablePlane, K: np.ndarray, radius: float,
-                      frame: TableFrame) -> np.ndarray | None:
-    """Centre (camera frame) of a foot of `radius` whose nearest point is seen at pixel (u, v):
-    the lowest pixel of an upright object's silhouette is the front of its foot."""
-    ray = np.linalg.solve(K, np.array([u, v, 1.0]))
+def feet_behind_pixel(u: float, v: float, plane: TablePlane, K: np.ndarray,
+                      radii: np.ndarray, frame: TableFrame) -> np.ndarray | None:
+    """(N, 3) centres (camera frame) of feet of `radii` whose nearest point is seen at pixel
+    (u, v) — the lowest pixel of an upright object's silhouette is the front of its foot —
+    or None when that pixel does not look at the table."""
+    ray = np.array([(u - K[0, 2] - K[0, 1] * (v - K[1, 2]) / K[1, 1]) / K[0, 0],
+                    (v - K[1, 2]) / K[1, 1], 1.0])
     denom = float(plane.normal @ ray)
     if abs(denom) < 1e-9:
         return None
@@ -71,7 +56,7 @@ def foot_behind_pixel(u: float, v: float, plane: TablePlane, K: np.ndarray, radi
     if point[2] <= 0:
         return None
     away = point - (point @ frame.up) * frame.up  # from the camera, along the table
-    return point + radius * away / np.linalg.norm(away)
+    return point + np.asarray(radii, dtype=float)[:, None] * (away / np.linalg.norm(away))
 
 
 def silhouette(model: UprightModel, foot: np.ndarray, frame: TableFrame, K: np.ndarray,
