@@ -100,7 +100,8 @@ context inherited through `fork` hangs).
 
 ## Version history
 
-* v0: initial release.
+* v0: initial release (25 Hz control, 5 physics steps of 8 ms a control step; not yet
+  published, so the timestep change before release kept the version).
 """
 
 from __future__ import annotations
