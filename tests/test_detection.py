@@ -346,6 +346,17 @@ def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> No
     assert np.array_equal(front | back, merged)
 
 
+def test_two_objects_may_not_stand_inside_each_other() -> None:
+    from perception.detection.overlap_split import _apart
+
+    plane = _table()
+    here = _standing(BEAKER, 150, 200, plane)
+    near = _standing(TUBE, 158, 196, plane)  # its foot inside the beaker's
+    far = _standing(TUBE, 200, 170, plane)
+    assert not _apart((here, BEAKER), (near, TUBE), (0, 0), 1.0, plane, K, 0.8)
+    assert _apart((here, BEAKER), (far, TUBE), (0, 0), 1.0, plane, K, 0.8)
+
+
 def test_one_glass_silhouette_stays_whole_and_a_shadow_strip_fits_no_model() -> None:
     plane = _table()
     beaker = _standing(BEAKER, 150, 200, plane)

@@ -67,9 +67,11 @@ class DetectionConfig:
       and a silhouette that fits with IoU < `overlap_min_fit` is rejected; a hole without
       highlight goes on when it is not dark, sees through to the table and a model fits
       it with IoU >= `unlit_min_fit` (GrabCut, then the tests but the score, whose HL term
-      it lacks). Tuning seeds 0-59: recall 0.786 -> 0.903, precision 0.860 -> 0.953
-      (splitting alone: 0.876 / 0.870; with the fit rejection at 0.4: 0.883 / 0.941; the
-      unlit holes: 0.914 / 0.943 at 0.4, 0.903 / 0.953 at 0.5; fit size 48/64/80 px gave
+      it lacks); placed objects must stand apart (`overlap_min_separation`: single
+      graduated cylinders were split into two). Tuning seeds 0-59: recall 0.786 -> 0.900,
+      precision 0.860 -> 0.960 (splitting alone: 0.876 / 0.870; with the fit rejection at
+      0.4: 0.883 / 0.941; the unlit holes: 0.914 / 0.943 at 0.4, 0.903 / 0.953 at 0.5;
+      separation 0.8: 0.900 / 0.960, 1.0: 0.900 / 0.963; fit size 48/64/80 px gave
       0.876/0.883/0.869 recall). Upright objects only: a glass lying on its side fits no
       model and is rejected.
     - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
@@ -112,6 +114,8 @@ class DetectionConfig:
     unlit_min_fit: float = 0.6  # ADDED: with models, a hole without highlight goes on (and is
     # kept) when not dark, seen through, and a known object fits it this well
     overlap_max_objects: int = 3  # ADDED: at most this many objects explain one silhouette
+    overlap_min_separation: float = 0.8  # ADDED: their feet at least this much of the sum of
+    # their widest radii apart (solid objects do not stand inside each other)
 
     # --- GrabCut -------------------------------------------------------------------------
     grabcut_iterations: int = 2  # thesis code

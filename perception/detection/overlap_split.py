@@ -8,8 +8,9 @@ image shifts at once, by template matching with the silhouette's longer side at
 `overlap_fit_size` pixels), then by a second model
 placed to best explain what is left (and a third, up to `overlap_max_objects`). While an
 added object explains the silhouette clearly better (`overlap_min_gain` in IoU) and adds
-enough of its own (`overlap_min_exclusive` of its silhouette outside the others), the
-silhouette is split: shared pixels go to the nearest object (lowest foot in the image:
+enough of its own (`overlap_min_exclusive` of its silhouette outside the others), and
+does not stand inside one already placed (`overlap_min_separation`), the silhouette is
+split: shared pixels go to the nearest object (lowest foot in the image:
 glass in front), the others to the object whose silhouette holds them or lies nearest.
 
 A silhouette that the objects do not explain even roughly (IoU under `overlap_min_fit`)
@@ -62,29 +63,60 @@ def separate_overlapping(mask: np.ndarray, bbox: tuple[int, int, int, int], plan
                            scale)
     if not templates:
         return ModelFit(0.0, [mask])
-    first_iou, first = _best_single(small, templates, config.overlap_min_exclusive)
-    placed, explained_iou = [first], first_iou
+    shapes = [template for _, template in templates]
+    first_iou, first, which = _best_single(small, shapes, config.overlap_min_exclusive)
+    placed, explained_iou = [(first, templates[which][0])], first_iou
     while len(placed) < config.overlap_max_objects and 1.0 - explained_iou >= config.overlap_min_gain:
-        union = np.logical_or.reduce(placed)
-        next_iou, next_one = _best_next(small, union, templates, config.overlap_min_exclusive)
+        union = np.logical_or.reduce([p for p, _ in placed])
+        next_iou, next_one, which = _best_next(small, union, shapes,
+                                               config.overlap_min_exclusive)
         if next_one is None or next_iou - explained_iou < config.overlap_min_gain:
             break
-        placed.append(next_one)
+        candidate = (next_one, templates[which][0])
+        if not all(_apart(candidate, other, (x0, y0), scale, plane, K,
+                          config.overlap_min_separation) for other in placed):
+            break  # it would stand inside an object already placed: not a second object
+        placed.append(candidate)
         explained_iou = next_iou
     if len(placed) == 1:
         return ModelFit(explained_iou, [mask])
-    placed.sort(key=lambda s: -np.flatnonzero(s.any(axis=1)).max())  # nearest (lowest) first
+    silhouettes = sorted((p for p, _ in placed),
+                         key=lambda s: -np.flatnonzero(s.any(axis=1)).max())  # nearest first
     pieces = [_to_frame(piece, crop, mask.shape, (y0, x0))
-              for piece in _assign(crop, [_full(p, crop.shape) for p in placed])]
+              for piece in _assign(crop, [_full(p, crop.shape) for p in silhouettes])]
     if any(np.count_nonzero(p) < config.min_area for p in pieces):
         return ModelFit(first_iou, [mask])
     return ModelFit(explained_iou, pieces)
 
 
+def _foot_centre(silhouette_: np.ndarray, model: UprightModel, origin: tuple[int, int],
+                 scale: float, plane: TablePlane, K: np.ndarray) -> np.ndarray | None:
+    """Where on the table (camera frame) a placed silhouette's object stands: below the
+    middle of its lowest rows."""
+    rows, cols = np.nonzero(silhouette_)
+    base = rows >= rows.max() - 1
+    u = origin[0] + (float(cols[base].mean()) + 0.5) / scale - 0.5
+    v = origin[1] + (float(rows.max()) + 0.5) / scale - 0.5
+    feet = feet_behind_pixel(u, v, plane, K, np.array([model.foot_radius]), plane.frame)
+    return None if feet is None else feet[0]
+
+
+def _apart(a: tuple[np.ndarray, UprightModel], b: tuple[np.ndarray, UprightModel],
+           origin: tuple[int, int], scale: float, plane: TablePlane, K: np.ndarray,
+           fraction: float) -> bool:
+    """Whether two placed objects stand at least `fraction` of their widest radii apart
+    (solid objects cannot stand inside each other)."""
+    feet = [_foot_centre(s, m, origin, scale, plane, K) for s, m in (a, b)]
+    if feet[0] is None or feet[1] is None:
+        return True
+    reach = float(a[1].profile[:, 0].max() + b[1].profile[:, 0].max())
+    return float(np.linalg.norm(feet[0] - feet[1])) >= fraction * reach
+
+
 def _templates(models: Sequence[UprightModel], u: float, v: float, plane: TablePlane,
-               K: np.ndarray, scale: float) -> list[np.ndarray]:
-    """Each model's silhouette (float32, at `scale`) standing where pixel (u, v) is its foot's
-    front."""
+               K: np.ndarray, scale: float) -> list[tuple[UprightModel, np.ndarray]]:
+    """Each model with its silhouette (float32, at `scale`) standing where pixel (u, v) is
+    its foot's front."""
     frame = plane.frame
     feet = feet_behind_pixel(u, v, plane, K, np.array([m.foot_radius for m in models]), frame)
     if feet is None:
@@ -93,7 +125,7 @@ def _templates(models: Sequence[UprightModel], u: float, v: float, plane: TableP
     for model, foot in zip(models, feet):
         template, _ = silhouette(model, foot, frame, K, scale)
         if template.any():
-            out.append(template.astype(np.float32))
+            out.append((model, template.astype(np.float32)))
     return out
 
 
@@ -123,28 +155,30 @@ def _placed(template: np.ndarray, at: tuple[int, int], shape: tuple[int, int],
 
 
 def _best_single(small: np.ndarray, templates: list[np.ndarray], overlap: float
-                 ) -> tuple[float, np.ndarray]:
-    """The best IoU of one placed template with the silhouette, and that placement."""
+                 ) -> tuple[float, np.ndarray, int]:
+    """The best IoU of one placed template with the silhouette, that placement, and which
+    template it is."""
     area = float(np.count_nonzero(small))
-    best_iou, best = -1.0, None
-    for template in templates:
+    best_iou, best, which = -1.0, None, -1
+    for index, template in enumerate(templates):
         inter = _match(small, template, overlap)
         iou = inter / (area + float(template.sum()) - inter)
         at = np.unravel_index(int(np.argmax(iou)), iou.shape)
         if iou[at] > best_iou:
             best_iou, best = float(iou[at]), _placed(template, at, small.shape, overlap)
-    return best_iou, best
+            which = index
+    return best_iou, best, which
 
 
 def _best_next(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray],
-               min_exclusive: float) -> tuple[float, np.ndarray | None]:
+               min_exclusive: float) -> tuple[float, np.ndarray | None, int]:
     """The best IoU of (placed ∪ one more placed template) with the silhouette, the new one
     covering at least `min_exclusive` of its own area where `placed` leaves silhouette."""
     left = small & ~placed
     either = small | placed
     covered, union = float(np.count_nonzero(small & placed)), float(np.count_nonzero(either))
-    best_iou, best = -1.0, None
-    for template in templates:
+    best_iou, best, which = -1.0, None, -1
+    for index, template in enumerate(templates):
         area = float(template.sum())
         gained = _match(left, template, min_exclusive)
         outside = area - _match(either, template, min_exclusive)  # beyond both
@@ -154,7 +188,8 @@ def _best_next(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray
         if iou[at] > best_iou:
             best_iou, best = float(iou[at]), _placed(template, at, small.shape,
                                                      min_exclusive)
-    return best_iou, (best if best_iou >= 0 else None)
+            which = index
+    return best_iou, (best if best_iou >= 0 else None), which
 
 
 def _full(small_piece: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
