@@ -346,6 +346,18 @@ def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> No
     assert np.array_equal(front | back, merged)
 
 
+def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
+    plane = _table()
+    beaker = _standing(BEAKER, 150, 200, plane)
+    strict = dataclasses.replace(CONFIG, overlap_min_exclusive=0.95, overlap_fit_size=8)
+    assert len(separate_overlapping(beaker, _box(beaker), plane, K, (BEAKER, TUBE),
+                                    strict).pieces) == 1
+    speck = np.zeros((240, 320), bool)
+    speck[100:102, 100:103] = True
+    fit = separate_overlapping(speck, _box(speck), plane, K, (BEAKER, TUBE), CONFIG)
+    assert fit.pieces[0] is speck and 0.0 <= fit.iou < CONFIG.overlap_min_fit
+
+
 def test_two_objects_may_not_stand_inside_each_other() -> None:
     from perception.detection.overlap_split import _apart
 

@@ -132,7 +132,8 @@ def _templates(models: Sequence[UprightModel], u: float, v: float, plane: TableP
 def _padding(template: np.ndarray, overlap: float) -> tuple[int, int]:
     """How far (rows, cols) a template may stick out of the image: placements that keep at
     least `overlap` of its height and width over the image."""
-    return tuple(int(np.ceil((1.0 - overlap) * n)) for n in template.shape)
+    # (at least half the template, so that the padded image always holds the template)
+    return tuple(int(np.ceil(max(1.0 - overlap, 0.5) * n)) for n in template.shape)
 
 
 def _match(image: np.ndarray, template: np.ndarray, overlap: float) -> np.ndarray:
