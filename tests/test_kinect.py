@@ -200,3 +200,42 @@ def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:
     renderer.close()
     with pytest.raises(RenderingError, match="closed"):
         renderer.render(data)
+
+
+def test_leaving_out_geoms_outside_the_view_never_changes_the_picture(far_scenes) -> None:
+    """Culling by bounding sphere is exact: same ids, colour and depth at random robot poses.
+
+    Each way is rendered twice and the second frame kept: llvmpipe's first frame after a
+    change of what is drawn can differ from the next by float rounding on the floor.
+    """
+    scene = far_scenes[0]
+    model = scene.model
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    renderer = PassRenderer(model, model.camera(HEAD_CAMERA).id, *SMALL)
+    cull = renderer._geoms_out_of_view
+    culled_counts, robot_pixels = [], 0
+
+    def second_frame(out_of_view):
+        renderer._geoms_out_of_view = out_of_view
+        renderer.render(data)
+        return renderer.render(data)
+
+    try:
+        for _ in range(6):
+            scene.reset(data)
+            for joint in range(model.njnt):  # head and arms anywhere in their ranges
+                if model.jnt_limited[joint] and model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE:
+                    data.qpos[model.jnt_qposadr[joint]] = rng.uniform(*model.jnt_range[joint])
+            mujoco.mj_forward(model, data)
+            culled_counts.append(int(cull(data).sum()))
+            culled = second_frame(cull)
+            everything = second_frame(lambda d: np.zeros(model.ngeom, bool))
+            for name in ("rgb", "depth", "depth_behind_glass", "geom_ids"):
+                np.testing.assert_array_equal(getattr(culled, name), getattr(everything, name))
+            seen = everything.geom_ids[everything.geom_ids >= 0]
+            robot_pixels += int((model.geom_bodyid[seen] > 0).sum()
+                                - np.isin(seen, np.flatnonzero(scene.geom_object >= 0)).sum())
+    finally:
+        renderer.close()
+    assert min(culled_counts) > 0 and robot_pixels > 0  # geoms left out, robot arms seen

@@ -257,11 +257,16 @@ class GeometricMasks:
     edge_band: np.ndarray  # (H, W) bool, near depth jumps, where edge dropout may strike
 
 
-def geometric_masks(inputs: SurfaceInputs, config: KinectConfig) -> GeometricMasks:
-    """The projector shadow (of the depth behind glass) and the edge band of one frame."""
-    shadow = (projector_shadow(inputs.depth_behind_glass, inputs.fx, config)
+def geometric_masks(depth: np.ndarray, depth_behind_glass: np.ndarray, fx: float,
+                    config: KinectConfig, vga_scale: float = 1.0) -> GeometricMasks:
+    """The projector shadow (of the depth behind glass) and the edge band of one frame.
+
+    Needs only the rendered depths (see `SurfaceInputs`), so it can start as soon as the
+    frame is rendered.
+    """
+    shadow = (projector_shadow(depth_behind_glass, fx, config)
               if config.projector_shadow else None)
-    return GeometricMasks(shadow, edge_band(inputs.depth, config, inputs.vga_scale))
+    return GeometricMasks(shadow, edge_band(depth, config, vga_scale))
 
 
 def apply_depth_model(inputs: SurfaceInputs, config: KinectConfig, rng: np.random.Generator,
@@ -269,13 +274,14 @@ def apply_depth_model(inputs: SurfaceInputs, config: KinectConfig, rng: np.rando
     """The sensor's depth image: float32 metres, NaN where the Kinect gives no reading.
 
     `masks` (or a Future of them, so they can be computed on another thread while the
-    material response is drawn) are `geometric_masks(inputs, config)`, computed here if None.
+    material response is drawn) are `geometric_masks` of the inputs, computed here if None.
     """
     if config.ideal:
         return inputs.depth.copy()
     depth = material_response(inputs, config, rng)
     if masks is None:
-        masks = geometric_masks(inputs, config)
+        masks = geometric_masks(inputs.depth, inputs.depth_behind_glass, inputs.fx, config,
+                                inputs.vga_scale)
     elif isinstance(masks, Future):
         masks = masks.result()
     if masks.shadow is not None:

@@ -68,26 +68,29 @@ class KinectSensor:
         start = time.perf_counter()
         passes = self._renderer.render(data)
         rendered = time.perf_counter()
+        vga_scale, fx = self.width / 640, float(self.K[0, 0])
+        if not self.config.ideal:  # first the work that needs only the rendered depths
+            masks = self._worker.submit(geometric_masks, passes.depth,
+                                        passes.depth_behind_glass, fx, self.config, vga_scale)
         optical, object_ids, shiny = _classify(passes.geom_ids, self._class_of_geom,
                                                self._object_of_geom, GLASS, SPECULAR)
-        world_from_camera = camera_pose_optical(self.scene.model, data, self.camera)
+        world_from_camera = camera_pose_optical(self.scene.model, data, self._camera_id)
 
         rgb, depth = passes.rgb, passes.depth
         if not self.config.ideal:
             rows, cols = np.divmod(shiny, self.width)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
             glass = optical.ravel()[shiny] == GLASS
+            depth_rng = np.random.default_rng(rng.integers(2**63))  # before `rng` goes over
+            # beside the material response: the colour image (the masks are under way)
+            colour = self._worker.submit(self._colour_image, rgb, shiny, np.flatnonzero(glass),
+                                         points, normals, data, world_from_camera, rng)
             inputs = SurfaceInputs(
                 depth=passes.depth, depth_behind_glass=passes.depth_behind_glass,
                 optical_class=optical, shiny_rows=rows, shiny_cols=cols,
                 shiny_cos=incidence_cosine(points, normals),
                 shiny_thin=self._thin_object[object_ids.ravel()[shiny]] & glass,
-                fx=float(self.K[0, 0]), vga_scale=self.width / 640)
-            # beside the material response: the geometric masks, then the colour image
-            masks = self._worker.submit(geometric_masks, inputs, self.config)
-            depth_rng = np.random.default_rng(rng.integers(2**63))
-            colour = self._worker.submit(self._colour_image, rgb, shiny, np.flatnonzero(glass),
-                                         points, normals, data, world_from_camera, rng)
+                fx=fx, vga_scale=vga_scale)
             depth = apply_depth_model(inputs, self.config, depth_rng, masks)
             rgb = colour.result()
 

@@ -5,11 +5,14 @@ writing depth, the depth of whatever lies *behind* the glass. Pass 2 (segmentati
 draws every geom in a flat id colour with depth, giving geom ids and the true first-surface
 depth, glass included.
 
-Each pass has its own GL context on its own thread, so the two renders run at the same time
-(a software renderer leaves a core idle during much of one pass: ≈ 25 % less wall time on
-two cores). The skybox is left out of the lit pass whenever the camera's whole view ends on
+Each pass has its own GL context on its own thread, so the two renders (and the decoding
+of each into metres and ids) run at the same time (a software renderer leaves a core idle
+during much of one pass: ≈ 25 % less wall time on two cores). The skybox is left out of the lit pass whenever the camera's whole view ends on
 the floor (as the head Kinect's does when it looks at a table): the picture is the same and
-the pass 10-20 % cheaper.
+the pass 10-20 % cheaper. Geoms whose bounding sphere lies wholly outside the camera's
+view (the PR2's base, its far arm, the head around the camera) are left out of both passes:
+without shadows or reflections they cannot touch a pixel, and a software renderer pays for
+every vertex it is handed.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import mujoco
 import numpy as np
 from numba import njit
 
+from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import RenderingError
 
 SKY_HIDDEN_WITHIN = 20.0  # m: the floor is drawn well beyond this (sky first shows past ~60 m)
@@ -54,6 +58,7 @@ class _Pass:
         finally:
             model.vis.quality.offsamples = samples
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
+        _filter_textures_isotropically(self._context)
         self._context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
         self._scene = mujoco.MjvScene(model, maxgeom=4 * model.ngeom + 100)
         flags = self._scene.flags
@@ -64,16 +69,37 @@ class _Pass:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._camera.fixedcamid = camera_id
         self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._segmentation = segmentation
         self.colour = np.empty((height, width, 3), np.uint8)  # rows bottom to top, as GL reads
         self.window_depth = np.empty((height, width), np.float32)
+        extent = model.stat.extent
+        near, far = model.vis.map.znear * extent, model.vis.map.zfar * extent
+        # reverse-Z window depth -> metres: Z = d / (z + c), the mapping mujoco.Renderer uses
+        self._c = np.float32(0.5 * (far + near) / (far - near) - 0.5)
+        self._d = np.float32(far * near / (far - near))
 
-    def render(self, data: mujoco.MjData, skybox: bool = True) -> None:
+    def render(self, data: mujoco.MjData, skybox: bool = True,
+               hidden_geoms: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The view of `data`, leaving out the model geoms flagged in `hidden_geoms`, decoded
+        (rows top to bottom): lit, (rgb, depth behind glass); segmentation, (depth, geom ids).
+        """
         self._gl.make_current()
         mujoco.mjv_updateScene(self._model, data, self._option, None, self._camera,
                                mujoco.mjtCatBit.mjCAT_ALL, self._scene)
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = skybox
+        if hidden_geoms is not None:
+            for geom in self._scene.geoms[:self._scene.ngeom]:
+                if geom.objtype == mujoco.mjtObj.mjOBJ_GEOM and hidden_geoms[geom.objid]:
+                    geom.type = mujoco.mjtGeom.mjGEOM_NONE  # mjr_render draws nothing for it
         mujoco.mjr_render(self._rect, self._scene, self._context)
         mujoco.mjr_readPixels(self.colour, self.window_depth, self._rect, self._context)
+        depth = np.empty(self.window_depth.shape, np.float32)
+        _metres(self.window_depth, self._c, self._d, depth)
+        if not self._segmentation:
+            return np.flipud(self.colour).copy(), depth
+        geom_ids = np.empty(self.window_depth.shape, np.int32)
+        _geom_ids(self.colour, self.geom_of_segment(), geom_ids)
+        return depth, geom_ids
 
     def geom_of_segment(self) -> np.ndarray:
         """Lookup from segmentation colour (segid + 1, 0 = nothing) to geom id, −1 if none."""
@@ -88,6 +114,24 @@ class _Pass:
         self._gl.make_current()
         self._context.free()
         self._gl.free()
+
+
+def _filter_textures_isotropically(context: mujoco.MjrContext) -> None:
+    """Plain trilinear filtering for the context's 2D textures, not mujoco's anisotropic one.
+
+    On a software renderer anisotropic filtering costs ≈ 30 % of the lit pass (the floor and
+    table are seen at grazing angles); the textures far across the table come out softer,
+    as through the Kinect's own colour optics.
+    """
+    from OpenGL import GL  # PyOpenGL: mujoco's own EGL and OSMesa backends use it
+
+    texture_max_anisotropy = 0x84FE  # GL 4.6 / EXT_texture_filter_anisotropic
+    for name, kind in zip(context.texture[:context.ntexture],
+                          context.textureType[:context.ntexture]):
+        if kind == mujoco.mjtTexture.mjTEXTURE_2D:
+            GL.glBindTexture(GL.GL_TEXTURE_2D, int(name))
+            GL.glTexParameterf(GL.GL_TEXTURE_2D, texture_max_anisotropy, 1.0)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
 
 
 class _InlineExecutor(Executor):
@@ -128,16 +172,21 @@ class PassRenderer:
         self._lit, self._segmentation = (
             thread.submit(_Pass, model, camera_id, width, height, segmentation).result()
             for thread, segmentation in zip(self._threads, (False, True)))
-        extent = model.stat.extent
-        near, far = model.vis.map.znear * extent, model.vis.map.zfar * extent
-        # reverse-Z window depth -> metres: Z = d / (z + c), the mapping mujoco.Renderer uses
-        self._c = np.float32(0.5 * (far + near) / (far - near) - 0.5)
-        self._d = np.float32(far * near / (far - near))
         self._camera_id = camera_id
         self._has_floor = _has_infinite_floor(model)
         half_height = np.tan(np.deg2rad(model.cam_fovy[camera_id]) / 2)
         self._corner_rays = np.array([[sx * half_height * width / height, sy * half_height, -1.0]
                                       for sx in (-1, 1) for sy in (-1, 1)])
+        self._view_planes = _view_planes(camera_intrinsics(model, camera_id, width, height),
+                                         width, height)
+        # planes (radius 0) are never left out; the margin covers float32 vertices
+        self._cull_radius = np.where(model.geom_rbound > 0, model.geom_rbound + 1e-3, np.inf)
+
+    def _geoms_out_of_view(self, data: mujoco.MjData) -> np.ndarray:
+        """(ngeom,) bool: geoms whose bounding sphere lies wholly outside the view frustum."""
+        rotation = data.cam_xmat[self._camera_id].reshape(3, 3)
+        in_camera = (data.geom_xpos - data.cam_xpos[self._camera_id]) @ rotation
+        return np.any(in_camera @ self._view_planes.T > self._cull_radius[:, None], axis=1)
 
     def _sky_in_view(self, data: mujoco.MjData) -> bool:
         """False when every corner ray of the view meets the floor (z = 0) within reach."""
@@ -151,25 +200,30 @@ class PassRenderer:
     def render(self, data: mujoco.MjData) -> RenderedPasses:
         if not self._threads:
             raise RenderingError("this renderer was closed")
-        lit = self._threads[0].submit(self._lit.render, data, self._sky_in_view(data))
-        segmentation = self._threads[1].submit(self._segmentation.render, data)
-        lit.result()
-        segmentation.result()
-        height, width = self._height, self._width
-        depth = np.empty((height, width), np.float32)
-        behind = np.empty((height, width), np.float32)
-        geom_ids = np.empty((height, width), np.int32)
-        _decode(self._segmentation.window_depth, self._lit.window_depth,
-                self._segmentation.colour, self._segmentation.geom_of_segment(), self._c,
-                self._d, depth, behind, geom_ids)
-        return RenderedPasses(rgb=np.flipud(self._lit.colour).copy(), depth=depth,
-                              depth_behind_glass=behind, geom_ids=geom_ids)
+        hidden = self._geoms_out_of_view(data)
+        lit = self._threads[0].submit(self._lit.render, data, self._sky_in_view(data), hidden)
+        segmentation = self._threads[1].submit(self._segmentation.render, data, True, hidden)
+        rgb, behind = lit.result()
+        depth, geom_ids = segmentation.result()
+        return RenderedPasses(rgb=rgb, depth=depth, depth_behind_glass=behind, geom_ids=geom_ids)
 
     def close(self) -> None:
         for thread, render_pass in zip(self._threads, (self._lit, self._segmentation)):
             thread.submit(render_pass.close).result()
             thread.shutdown()
         self._threads = []
+
+
+def _view_planes(K: np.ndarray, width: int, height: int) -> np.ndarray:
+    """(5, 3) outward unit normals of the planes bounding the view, in MuJoCo's camera frame
+    (x right, y up, looking down −z): four sides through the pixel grid's outer edges, and
+    the image plane (nothing behind the camera is seen)."""
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    left, right = (cx + 0.5) / fx, (width - 0.5 - cx) / fx  # tangents of the half-angles
+    top, bottom = (cy + 0.5) / fy, (height - 0.5 - cy) / fy  # (image rows run down, y up)
+    planes = np.array([[1.0, 0.0, right], [-1.0, 0.0, left], [0.0, 1.0, top],
+                       [0.0, -1.0, bottom], [0.0, 0.0, 1.0]])
+    return planes / np.linalg.norm(planes, axis=1, keepdims=True)
 
 
 def _has_infinite_floor(model: mujoco.MjModel) -> bool:
@@ -184,17 +238,24 @@ def _has_infinite_floor(model: mujoco.MjModel) -> bool:
 
 
 @njit(cache=True, nogil=True)
-def _decode(z_seg, z_lit, id_colours, lut, c, d, depth, behind, geom_ids):
-    """Window depths to metres (NaN at the far plane), id colours to geom ids; rows flipped."""
-    height = z_seg.shape[0]
+def _metres(window_depth, c, d, depth):
+    """Window depths to metres (NaN at the far plane), rows flipped to run top to bottom."""
+    height = window_depth.shape[0]
+    for y in range(height):
+        row = height - 1 - y
+        for x in range(window_depth.shape[1]):
+            z = window_depth[row, x]
+            depth[y, x] = d / (z + c) if z > 0 else np.nan
+
+
+@njit(cache=True, nogil=True)
+def _geom_ids(id_colours, lut, geom_ids):
+    """Segmentation colours to geom ids (−1: nothing), rows flipped to run top to bottom."""
+    height = id_colours.shape[0]
     last = len(lut) - 1
     for y in range(height):
         row = height - 1 - y
-        for x in range(z_seg.shape[1]):
-            z = z_seg[row, x]
-            depth[y, x] = d / (z + c) if z > 0 else np.nan
-            z = z_lit[row, x]
-            behind[y, x] = d / (z + c) if z > 0 else np.nan
+        for x in range(id_colours.shape[1]):
             segid = (np.int32(id_colours[row, x, 0]) | (np.int32(id_colours[row, x, 1]) << 8)
                      | (np.int32(id_colours[row, x, 2]) << 16))
             geom_ids[y, x] = lut[min(segid, last)]
