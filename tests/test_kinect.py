@@ -172,7 +172,7 @@ def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt:
     try:
         skipped = not renderer._sky_in_view(data)
         with_rule = renderer.render(data).rgb
-        renderer._has_floor = False  # never skip: the reference picture
+        renderer._floor = None  # never skip: the reference picture
         assert renderer._sky_in_view(data)
         always_sky = renderer.render(data).rgb
     finally:

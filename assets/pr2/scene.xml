@@ -22,13 +22,15 @@
     <texture type="skybox" builtin="gradient" rgb1="0.75 0.78 0.8" rgb2="0.35 0.37 0.4" width="64" height="64"/>
     <texture name="floor" type="2d" builtin="checker" rgb1="0.55 0.55 0.53" rgb2="0.5 0.5 0.48"
              width="256" height="256"/>
-    <material name="floor" texture="floor" texrepeat="8 8" reflectance="0"/>
+    <material name="floor" texture="floor" texrepeat="8 8" texuniform="true" reflectance="0"/>
   </asset>
 
   <worldbody>
     <light name="ceiling" pos="0.8 0 3" dir="0 0 -1" directional="true" castshadow="false"
            diffuse="0.6 0.6 0.6" specular="0.3 0.3 0.3"/>
     <camera name="overview" pos="2.1 -1.5 1.75" xyaxes="0.7071 0.7071 0 -0.2762 0.2762 0.9206" fovy="45"/>
-    <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="1"/>
+    <!-- 50 m square (collision treats every plane as infinite): an infinite plane is drawn
+         as tiles round the camera, which costs a software renderer several ms a frame -->
+    <geom name="floor" type="plane" size="25 25 2" material="floor" contype="1" conaffinity="1"/>
   </worldbody>
 </mujoco>

@@ -28,8 +28,6 @@ from numba import njit
 from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import RenderingError
 
-SKY_HIDDEN_WITHIN = 20.0  # m: the floor is drawn well beyond this (sky first shows past ~60 m)
-
 
 @dataclass(frozen=True)
 class RenderedPasses:
@@ -173,7 +171,8 @@ class PassRenderer:
             thread.submit(_Pass, model, camera_id, width, height, segmentation).result()
             for thread, segmentation in zip(self._threads, (False, True)))
         self._camera_id = camera_id
-        self._has_floor = _has_infinite_floor(model)
+        self._floor = _floor_half_extent(model)
+        self._far = model.vis.map.zfar * model.stat.extent  # m: clipped beyond, sky shows
         half_height = np.tan(np.deg2rad(model.cam_fovy[camera_id]) / 2)
         self._corner_rays = np.array([[sx * half_height * width / height, sy * half_height, -1.0]
                                       for sx in (-1, 1) for sy in (-1, 1)])
@@ -189,13 +188,20 @@ class PassRenderer:
         return np.any(in_camera @ self._view_planes.T > self._cull_radius[:, None], axis=1)
 
     def _sky_in_view(self, data: mujoco.MjData) -> bool:
-        """False when every corner ray of the view meets the floor (z = 0) within reach."""
-        if not self._has_floor:
+        """False when every corner ray of the view meets the floor (z = 0) nearer than the
+        far clipping plane: the view is then floor and what stands on it, the sky hidden."""
+        if self._floor is None:
             return True
-        origin_z = data.cam_xpos[self._camera_id][2]
+        origin = data.cam_xpos[self._camera_id]
+        if origin[2] <= 0:
+            return True
         rays = self._corner_rays @ data.cam_xmat[self._camera_id].reshape(3, 3).T
-        down = -rays[:, 2] / np.linalg.norm(rays, axis=1)
-        return bool(origin_z <= 0 or np.any(down * SKY_HIDDEN_WITHIN <= origin_z))
+        if np.any(rays[:, 2] >= 0):  # a corner looks level or up
+            return True
+        reach = origin[2] / -rays[:, 2]  # ray parameter of the floor hit
+        hits = origin[:2] + reach[:, None] * rays[:, :2]
+        return bool(np.any(reach * np.linalg.norm(rays, axis=1) > 0.9 * self._far)
+                    or np.any(np.abs(hits) > self._floor))
 
     def render(self, data: mujoco.MjData) -> RenderedPasses:
         if not self._threads:
@@ -226,15 +232,16 @@ def _view_planes(K: np.ndarray, width: int, height: int) -> np.ndarray:
     return planes / np.linalg.norm(planes, axis=1, keepdims=True)
 
 
-def _has_infinite_floor(model: mujoco.MjModel) -> bool:
-    """Whether the world has an infinite, upward-facing plane at z = 0 (scene.xml's floor)."""
+def _floor_half_extent(model: mujoco.MjModel) -> np.ndarray | None:
+    """(2,) half sizes of the world's visible, upward-facing plane at z = 0 centred on the
+    origin (scene.xml's floor; inf for an infinite plane), or None if there is none."""
     for geom in range(model.ngeom):
         if (model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_PLANE and model.geom_bodyid[geom] == 0
-                and model.geom_size[geom, 0] == 0 and abs(model.geom_pos[geom, 2]) < 1e-9
-                and model.geom_rgba[geom, 3] > 0
+                and np.allclose(model.geom_pos[geom], 0) and model.geom_rgba[geom, 3] > 0
                 and np.allclose(model.geom_quat[geom], [1, 0, 0, 0])):
-            return True
-    return False
+            size = model.geom_size[geom, :2]
+            return np.where(size > 0, size, np.inf)
+    return None
 
 
 @njit(cache=True, nogil=True)
