@@ -28,6 +28,7 @@ class Gripper:
         self.pads = np.array([model.geom(prefix + s).id for s in PAD_SUFFIXES])
         self._angles, self._openings = self._opening_table(model, prefix)
         self._default_forcerange = model.actuator_forcerange[self.actuator].copy()
+        self._last_command = (np.nan, np.nan)  # (opening, its finger angle): commands repeat
 
     @staticmethod
     def _opening_table(model: mujoco.MjModel, prefix: str) -> tuple[np.ndarray, np.ndarray]:
@@ -70,7 +71,9 @@ class Gripper:
     def command(self, model: mujoco.MjModel, data: mujoco.MjData, opening: float,
                 max_squeeze: float | None = None) -> None:
         """Drives toward `opening`, pushing with at most `max_squeeze` N once blocked."""
-        data.ctrl[self.actuator] = self.angle_for(opening)
+        if opening != self._last_command[0]:
+            self._last_command = (opening, self.angle_for(opening))
+        data.ctrl[self.actuator] = self._last_command[1]
         if max_squeeze is None:
             model.actuator_forcerange[self.actuator] = self._default_forcerange
         else:

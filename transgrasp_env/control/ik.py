@@ -77,6 +77,14 @@ def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(current[:3, 3] - target[:3, 3])), float(angle)
 
 
+def _se3(pose: np.ndarray) -> mink.SE3:
+    """mink.SE3.from_matrix without its intermediate objects (it runs every control step)."""
+    wxyz_xyz = np.empty(7)
+    mujoco.mju_mat2Quat(wxyz_xyz[:4], np.ascontiguousarray(pose[:3, :3]).ravel())
+    wxyz_xyz[4:] = pose[:3, 3]
+    return mink.SE3(wxyz_xyz=wxyz_xyz)
+
+
 class ArmIK:
     """Solves for torso + one arm toward a tool-frame target; every other joint is held.
 
@@ -165,7 +173,7 @@ class ArmIK:
         returns the next configuration (the IK's own stays at `qpos`)."""
         configuration = self.configuration
         configuration.update(qpos)
-        self.frame_task.set_target(mink.SE3.from_matrix(target))
+        self.frame_task.set_target(_se3(target))
         active = self._active[move_torso]
         H, c = task_objective(configuration, self._tasks, active)
         G, h = self.clearances.at(configuration.data, self.dt, active)

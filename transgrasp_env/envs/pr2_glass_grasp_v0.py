@@ -168,17 +168,24 @@ def _rotation(rotvec: np.ndarray) -> np.ndarray:
                      [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
 
 
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
 def _pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
-    pose = np.eye(4)
+    pose = np.empty((4, 4))
     pose[:3, :3] = xmat.reshape(3, 3)
     pose[:3, 3] = xpos
+    pose[3] = _LAST_ROW
     return pose
 
 
-def _inverse(pose: np.ndarray) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3] = pose[:3, :3].T
-    out[:3, 3] = -pose[:3, :3].T @ pose[:3, 3]
+def _inverse_pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
+    """The inverse of `_pose(xpos, xmat)`."""
+    rotation_t = xmat.reshape(3, 3).T
+    out = np.empty((4, 4))
+    out[:3, :3] = rotation_t
+    out[:3, 3] = -rotation_t @ xpos
+    out[3] = _LAST_ROW
     return out
 
 
@@ -382,7 +389,9 @@ class PR2GlassGraspEnv(gym.Env):
             raise ValueError("record_frames needs render_mode='rgb_array', got "
                              f"{self.render_mode!r}")
         self._broken = np.zeros(self.n_objects, bool)
-        self._forces = np.zeros((self.n_objects, 4))
+        self._no_forces = np.zeros((self.n_objects, 4))
+        self._no_forces.flags.writeable = False  # shared by every step without contacts
+        self._forces = self._no_forces
         self._q_command = self.data.qpos[:self.robot_nq].copy()
         self._tool_target = self._tool_world()
         self._gripper.command(self.scene.model, self.data, self.max_opening)
@@ -419,10 +428,10 @@ class PR2GlassGraspEnv(gym.Env):
         if action.shape != self.action_space.shape:
             raise InvalidAction(f"{self.control_mode} action must have shape "
                                 f"{self.action_space.shape}, got {action.shape}")
-        if not np.all(np.isfinite(action)):
+        if not np.isfinite(action).all():
             raise InvalidAction(f"{self.control_mode} action has NaN or infinite entries: "
                                 f"{action.tolist()}")
-        return np.clip(action, self.action_space.low, self.action_space.high)
+        return np.minimum(np.maximum(action, self.action_space.low), self.action_space.high)
 
     # ----------------------------------------------------------------- control
     def _tool_world(self) -> np.ndarray:
@@ -451,8 +460,11 @@ class PR2GlassGraspEnv(gym.Env):
 
     def _physics_step(self) -> None:
         mujoco.mj_step(self.scene.model, self.data)
+        if self.data.ncon == 0:  # most steps nothing touches at all (resting objects sleep)
+            self._forces = self._no_forces
+            return
         self._forces = self._pads.forces(self.scene.model, self.data)
-        if self._forces.any():  # most steps no pad touches anything
+        if self._forces.any():
             self._broken |= self._forces.max(axis=1) > self._break_force
 
     def _grasp(self, action: np.ndarray) -> None:
@@ -478,7 +490,7 @@ class PR2GlassGraspEnv(gym.Env):
     # ----------------------------------------------------------------- observation
     def _observe(self) -> tuple[dict, dict]:
         data = self.data
-        base_from_world = _inverse(self._world_from_base())
+        base_from_world = _inverse_pose(data.xpos[self._base], data.xmat[self._base])
         camera_world = camera_pose_optical(self.scene.model, data, self._camera)
         observation = {
             "joint_pos": data.qpos[:self.robot_nq].copy(),
@@ -512,7 +524,7 @@ class PR2GlassGraspEnv(gym.Env):
         pad_forces = self._forces[self._target, self._own_pads]
         lift = float(data.xpos[self._bodies[self._target], 2] - self.scene.table.height)
         broken = bool(self._broken.any())
-        held = bool(np.all(pad_forces > HELD_FORCE))
+        held = bool(pad_forces[0] > HELD_FORCE and pad_forces[1] > HELD_FORCE)
         info = {
             "is_success": bool(lift >= LIFTED and held and not broken),
             "broken": broken,
