@@ -77,6 +77,14 @@ def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(current[:3, 3] - target[:3, 3])), float(angle)
 
 
+def _update_kinematics(configuration: mink.Configuration, qpos: np.ndarray) -> None:
+    """`configuration.update(qpos)` without the equality-constraint rows mink also builds
+    when the model has equalities (the grippers' couplings): no task here uses them."""
+    configuration.data.qpos[:] = qpos
+    mujoco.mj_kinematics(configuration.model, configuration.data)
+    mujoco.mj_comPos(configuration.model, configuration.data)
+
+
 def _se3(pose: np.ndarray) -> mink.SE3:
     """mink.SE3.from_matrix without its intermediate objects (it runs every control step)."""
     wxyz_xyz = np.empty(7)
@@ -146,7 +154,7 @@ class ArmIK:
         The IK's collision limits linearise around one closest point per geom pair, so a
         flat link sliding over the table can slip in at another point: plans check with this.
         """
-        self.configuration.update(qpos)
+        _update_kinematics(self.configuration, qpos)
         worst = 0.0
         fromto = np.empty(6)
         for limit in self.limits:
@@ -165,14 +173,14 @@ class ArmIK:
     def tool_pose(self, qpos: np.ndarray | None = None) -> np.ndarray:
         """World 4×4 pose of the tool frame at `qpos` (default: the configuration last handed in)."""
         if qpos is not None:
-            self.configuration.update(qpos)
+            _update_kinematics(self.configuration, qpos)
         return self.configuration.get_transform_frame_to_world(self.frame, "site").as_matrix()
 
     def step(self, qpos: np.ndarray, target: np.ndarray, move_torso: bool = True) -> np.ndarray:
         """One control step from robot configuration `qpos` toward `target` (world 4×4);
         returns the next configuration (the IK's own stays at `qpos`)."""
         configuration = self.configuration
-        configuration.update(qpos)
+        _update_kinematics(configuration, qpos)
         self.frame_task.set_target(_se3(target))
         active = self._active[move_torso]
         H, c = task_objective(configuration, self._tasks, active)

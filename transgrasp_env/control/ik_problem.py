@@ -151,6 +151,9 @@ def _pairs_in_reach(xpos, xmat, rbound, aabb, sphere, box, reach):
     return near[:count]
 
 
+_C_INT = np.dtype(c_int)  # daqp's constraint-sense array; resolving ctypes costs ~2 µs a call
+
+
 def solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.ndarray | None,
                     lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """argmin ½xᵀHx + fᵀx s.t. Gx ≤ h, lower ≤ x ≤ upper, by daqp (bounds first, as daqp
@@ -160,7 +163,7 @@ def solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.nd
     lower_all = np.concatenate([lower, np.full(rows, -1e30)]) if rows else lower
     A = G if rows else np.zeros((0, f.size))
     x, _, exitflag, _ = daqp.solve(H, f, A, upper_all, lower_all,
-                                   np.zeros(f.size + rows, dtype=c_int))
+                                   np.zeros(f.size + rows, dtype=_C_INT))
     if exitflag <= 0:
         raise mink.NoSolutionFound(f"daqp (exit flag {exitflag})")
     return x
