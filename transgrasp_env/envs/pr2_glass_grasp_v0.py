@@ -512,10 +512,10 @@ class PR2GlassGraspEnv(gym.Env):
                 self._sensor = KinectSensor(self.scene, self.width, self.height,
                                             self.kinect_config)
             frame = self._sensor.capture(data, self.np_random)
-            depth = np.nan_to_num(frame.depth, nan=0.0)
-            depth[(depth < 0) | (depth > self.kinect_config.max_range)] = 0.0
-            observation = {"rgb": frame.rgb, "depth": depth.astype(np.float32, copy=False),
-                           **observation}
+            # no reading (NaN) or beyond the range -> 0, in one pass (depths are never < 0)
+            depth = np.where(frame.depth <= self.kinect_config.max_range, frame.depth,
+                             np.float32(0.0))
+            observation = {"rgb": frame.rgb, "depth": depth, **observation}
             extra["object_ids"] = frame.ground_truth.object_ids
         else:
             observation["object_poses"] = object_poses
