@@ -78,7 +78,7 @@ def main() -> None:
     for label, rate in rates:
         print(f"| {label} | {rate:.1f} | {1e3 / rate:.1f} | {rate / rates[0][1]:.2f} |")
     render_ms, model_ms = 1e3 * np.median(render_s), 1e3 * np.median(model_s)
-    print(f"\nKinect frame, median: rendering (2 passes) {render_ms:.1f} ms, sensor model "
+    print(f"\nKinect frame, median: rendering (2 passes, ids read off) {render_ms:.1f} ms, sensor model "
           f"{model_ms:.1f} ms = {100 * model_ms / render_ms:.0f} % of the rendering (target <= 30 %)")
     print(f"target >= 25 frames/s: {'met' if rates[1][1] >= 25 else 'MISSED'}")
 

@@ -48,7 +48,9 @@ class KinectSensor:
         self._renderer: PassRenderer | None = None
         self._worker: ThreadPoolExecutor | None = None
         self._rgb_noise_table: tuple[float, np.ndarray] = (np.nan, np.empty(0, np.int16))
-        self.last_timing = {"render_s": 0.0, "model_s": 0.0}  # of the latest capture
+        # of the latest capture: both renders with the ids read off (ground truth), and the
+        # sensor model (depth model, colour image) after them
+        self.last_timing = {"render_s": 0.0, "model_s": 0.0}
         codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
         self._class_of_geom = np.array(codes + [NO_SURFACE], np.uint8)  # index −1: nothing
         self._object_of_geom = np.append(scene.geom_object, -1).astype(np.int16)
@@ -66,14 +68,15 @@ class KinectSensor:
             self._worker = ThreadPoolExecutor(
                 max_workers=1, thread_name_prefix="transgrasp-sensor-model")
         start = time.perf_counter()
-        passes = self._renderer.render(data)
+        # the ground truth's per-pixel objects and optical classes are read off the geom ids
+        # on the segmentation pass's thread, while the lit pass finishes
+        passes = self._renderer.render(data, self._read_ids)
         rendered = time.perf_counter()
+        optical, object_ids, shiny = passes.read_ids
         vga_scale, fx = self.width / 640, float(self.K[0, 0])
         if not self.config.ideal:  # first the work that needs only the rendered depths
             masks = self._worker.submit(geometric_masks, passes.depth,
                                         passes.depth_behind_glass, fx, self.config, vga_scale)
-        optical, object_ids, shiny = _classify(passes.geom_ids, self._class_of_geom,
-                                               self._object_of_geom, GLASS, SPECULAR)
         world_from_camera = camera_pose_optical(self.scene.model, data, self._camera_id)
 
         rgb, depth = passes.rgb, passes.depth
@@ -104,6 +107,10 @@ class KinectSensor:
                             "model_s": time.perf_counter() - rendered}
         return KinectFrame(rgb=rgb, depth=depth, K=self.K.copy(),
                            world_from_camera=world_from_camera, ground_truth=truth)
+
+    def _read_ids(self, geom_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per pixel optical class and object index, and the flat indices of shiny pixels."""
+        return _classify(geom_ids, self._class_of_geom, self._object_of_geom, GLASS, SPECULAR)
 
     def _colour_image(self, rgb: np.ndarray, pixels: np.ndarray, glass: np.ndarray,
                       points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,

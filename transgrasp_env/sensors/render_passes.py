@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import Any, Callable
 
 import mujoco
 import numpy as np
@@ -37,6 +38,7 @@ class RenderedPasses:
     depth: np.ndarray  # (H, W) float32 m, first surface incl. glass; NaN where nothing
     depth_behind_glass: np.ndarray  # (H, W) float32 m, first non-transparent surface, or NaN
     geom_ids: np.ndarray  # (H, W) int32, −1 where nothing
+    read_ids: Any = None  # what the `read_ids` handed to `render` made of the geom ids
 
 
 class _Pass:
@@ -203,15 +205,25 @@ class PassRenderer:
         return bool(np.any(reach * np.linalg.norm(rays, axis=1) > 0.9 * self._far)
                     or np.any(np.abs(hits) > self._floor))
 
-    def render(self, data: mujoco.MjData) -> RenderedPasses:
+    def render(self, data: mujoco.MjData,
+               read_ids: Callable[[np.ndarray], Any] | None = None) -> RenderedPasses:
+        """Both passes of `data`'s view; `read_ids(geom_ids)`, if given, runs on the
+        segmentation pass's thread as soon as the ids are decoded (while the lit pass may
+        still be drawing), its result in `RenderedPasses.read_ids`."""
         if not self._threads:
             raise RenderingError("this renderer was closed")
         hidden = self._geoms_out_of_view(data)
         lit = self._threads[0].submit(self._lit.render, data, self._sky_in_view(data), hidden)
-        segmentation = self._threads[1].submit(self._segmentation.render, data, True, hidden)
+        segmentation = self._threads[1].submit(self._segmentation_and_ids, data, hidden, read_ids)
         rgb, behind = lit.result()
-        depth, geom_ids = segmentation.result()
-        return RenderedPasses(rgb=rgb, depth=depth, depth_behind_glass=behind, geom_ids=geom_ids)
+        depth, geom_ids, read = segmentation.result()
+        return RenderedPasses(rgb=rgb, depth=depth, depth_behind_glass=behind, geom_ids=geom_ids,
+                              read_ids=read)
+
+    def _segmentation_and_ids(self, data: mujoco.MjData, hidden: np.ndarray,
+                              read_ids: Callable[[np.ndarray], Any] | None):
+        depth, geom_ids = self._segmentation.render(data, True, hidden)
+        return depth, geom_ids, None if read_ids is None else read_ids(geom_ids)
 
     def close(self) -> None:
         for thread, render_pass in zip(self._threads, (self._lit, self._segmentation)):
