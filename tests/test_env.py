@@ -79,6 +79,21 @@ def test_state_observation_adds_object_poses_and_renders_nothing() -> None:
     env.close()
 
 
+def test_episodes_start_with_the_objects_at_rest() -> None:
+    """reset lets the placed objects settle: they sleep, and holding still moves nothing."""
+    env = make(obs_mode="state")
+    observation, _ = env.reset(seed=3)
+    unwrapped = env.unwrapped
+    assert not unwrapped.data.body_awake[unwrapped._bodies].any()
+    assert 0 < unwrapped.data.time <= 1.0  # settled, within the limit
+    hold = np.zeros(7, np.float32)
+    hold[6] = 1.0  # the gripper stays open, as reset left it
+    for _ in range(10):
+        later, *_ = env.step(hold)
+    np.testing.assert_allclose(later["object_poses"], observation["object_poses"], atol=1e-6)
+    env.close()
+
+
 def test_thousand_random_ee_delta_steps_never_crash_or_produce_nan() -> None:
     env = make(obs_mode="state", reward_type="dense")
     env.reset(seed=11)

@@ -7,7 +7,9 @@ default) and opaque distractors, placed from a seed. It sees the table through i
 Kinect, whose depth has holes where glass, dark and shiny things are — as a real Kinect's
 has. The task: pick up the *target* glass object (by default the nearest one) with the
 right arm. Each `reset` builds a new scene from the env's random stream (a ~0.5 s compile;
-recent scenes are cached, so a repeated seed resets fast).
+recent scenes are cached, so a repeated seed resets fast) and lets the placed objects
+settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts them to sleep: an episode starts with
+the scene at rest, as a robot finds it.
 
 ## Action space
 
@@ -100,8 +102,8 @@ context inherited through `fork` hangs).
 
 ## Version history
 
-* v0: initial release (25 Hz control, 5 physics steps of 8 ms a control step; not yet
-  published, so the timestep change before release kept the version).
+* v0: initial release (25 Hz control, 5 physics steps of 8 ms a control step; objects
+  settled at reset; not yet published, so these changes before release kept the version).
 """
 
 from __future__ import annotations
@@ -134,6 +136,7 @@ from transgrasp_env.sensors import KinectConfig, KinectSensor
 OVERVIEW_CAMERA = "overview"
 BASE_BODY = "base_footprint"
 SCENE_DRAWS = 20  # scene seeds drawn at a reset before giving up on the scene options
+SETTLE_LIMIT = 1.0  # s of simulated time at most for the objects to come to rest at reset
 CONTROL_DT = 0.04  # s: 25 Hz, 5 physics steps of 8 ms
 LIFTED = 0.10  # m of the target's bottom above the table for success
 HELD_FORCE = 0.1  # N each pad presses on the target for it to count as held
@@ -349,6 +352,16 @@ class PR2GlassGraspEnv(gym.Env):
             self._ik = ArmIK(scene.table, self.side, CONTROL_DT)
             self._ik_table = scene.table
 
+    def _settle(self) -> None:
+        """Steps the physics, robot holding its home pose, until every object sleeps."""
+        model, data = self.scene.model, self.data
+        if not model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP:
+            return  # objects never sleep: nothing tells when they are at rest
+        for _ in range(round(SETTLE_LIMIT / model.opt.timestep)):
+            if not data.body_awake[self._bodies].any():
+                return
+            mujoco.mj_step(model, data)
+
     def _choose_target(self, rule: str) -> int:
         objects = self.scene.objects
         glass = [i for i, o in enumerate(objects) if o.optical_class == "glass"] or \
@@ -377,6 +390,7 @@ class PR2GlassGraspEnv(gym.Env):
             self._load_drawn_scene()
         self.data = mujoco.MjData(self.scene.model)
         self.scene.reset(self.data)
+        self._settle()
         if self._viewer is not None:  # the viewer shows one MjData: reopen on the new one
             self._viewer.close()
             self._viewer = None
