@@ -4,8 +4,9 @@ Run: python benchmarks/env_speed.py [--steps N] [--rgbd-steps M] [--seed S]
 Prints markdown tables. One env step is one 40 ms control step (25 Hz): 5 physics steps
 of 8 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
 frame for rgbd). Random actions from the action space; resets are not timed.
-Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s (expected to be missed
-at 640x480, where the Kinect sensor alone runs at ~15 frames/s on a laptop-class CPU).
+Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s at 640x480. Beside
+the rate (steps over their total time) it prints 1 / the median step, which leaves out the
+stalls of a shared machine.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from __future__ import annotations
 import argparse
 import platform
 import time
+
+import numpy as np
 
 import transgrasp_env  # noqa: F401  (sets MUJOCO_GL, registers the env)
 import gymnasium as gym
@@ -62,20 +65,22 @@ def env_rate(seed: int, steps: int, warmup: int = 20, **kwargs) -> tuple[float, 
             return out
         return wrapper
 
-    elapsed, done = 0.0, 0
+    step_times: list[float] = []
     for name in originals:
         setattr(unwrapped, f"_{dict(ik='command', physics='physics_step', observe='observe')[name]}",
                 timed(name))
-    while done < steps:
+    while len(step_times) < steps:
         action = env.action_space.sample()
         start = time.perf_counter()
         _, _, terminated, truncated, _ = env.step(action)
-        elapsed += time.perf_counter() - start
-        done += 1
+        step_times.append(time.perf_counter() - start)
         if terminated or truncated:
             env.reset()
     env.close()
-    return done / elapsed, {k: 1e3 * v / done for k, v in parts.items()}
+    done = len(step_times)
+    parts = {k: 1e3 * v / done for k, v in parts.items()}
+    parts["median_step_rate"] = 1.0 / float(np.median(step_times))
+    return done / sum(step_times), parts
 
 
 def main() -> None:
@@ -103,15 +108,18 @@ def main() -> None:
     print(f"| raw physics, env's scene, objects at rest | {physics:,.0f} mj_step/s | "
           f"{physics / substeps:,.0f} control steps/s |")
     print()
-    print("| obs_mode | control_mode | image | env steps/s | target | controller ms | "
-          "physics ms | observation ms |")
-    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    print("| obs_mode | control_mode | image | env steps/s | target | 1 / median step | "
+          "controller ms | physics ms | observation ms |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
     for obs_mode, control, image, kwargs, steps in runs:
         rate, parts = env_rate(args.seed, steps, **kwargs)
         target = STATE_TARGET if obs_mode == "state" else RGBD_TARGET
         verdict = "met" if rate >= target else "MISSED"
         print(f"| {obs_mode} | {control} | {image} | {rate:,.0f} | >= {target:,} ({verdict}) | "
-              f"{parts['ik']:.3f} | {parts['physics']:.3f} | {parts['observe']:.3f} |")
+              f"{parts['median_step_rate']:,.0f} | {parts['ik']:.3f} | {parts['physics']:.3f} | "
+              f"{parts['observe']:.3f} |")
+    print("\nenv steps/s: steps over their total time (the target's measure); 1 / median "
+          "step: the same steps without the slowest ones (machine stalls, settling).")
 
 
 if __name__ == "__main__":
