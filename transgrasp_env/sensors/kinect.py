@@ -84,7 +84,7 @@ class KinectSensor:
             rows, cols = np.divmod(shiny, self.width)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
             glass = optical.ravel()[shiny] == GLASS
-            depth_rng = np.random.default_rng(rng.integers(2**63))  # before `rng` goes over
+            depth_rng = np.random.default_rng(rng.integers(2**63))  # before the colour thread
             # beside the material response: the colour image (the masks are under way)
             colour = self._worker.submit(self._colour_image, rgb, shiny, np.flatnonzero(glass),
                                          points, normals, data, world_from_camera, rng)

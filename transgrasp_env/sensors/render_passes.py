@@ -7,12 +7,14 @@ depth, glass included.
 
 Each pass has its own GL context on its own thread, so the two renders (and the decoding
 of each into metres and ids) run at the same time (a software renderer leaves a core idle
-during much of one pass: ≈ 25 % less wall time on two cores). The skybox is left out of the lit pass whenever the camera's whole view ends on
-the floor (as the head Kinect's does when it looks at a table): the picture is the same and
-the pass 10-20 % cheaper. Geoms whose bounding sphere lies wholly outside the camera's
-view (the PR2's base, its far arm, the head around the camera) are left out of both passes:
-without shadows or reflections they cannot touch a pixel, and a software renderer pays for
-every vertex it is handed.
+during much of one pass: ≈ 25 % less wall time on two cores). The skybox is left out of
+the lit pass whenever the camera's whole view ends on the floor (as the head Kinect's does
+when it looks at a table): the picture is the same and the pass 10-20 % cheaper. Geoms
+whose bounding sphere lies wholly outside the camera's view (the PR2's base, its far arm,
+the head around the camera) are left out of both passes: without shadows or reflections
+they cannot touch a pixel, and a software renderer pays for every vertex it is handed.
+Textures are filtered trilinearly, not anisotropically (see
+`_filter_textures_isotropically`).
 """
 
 from __future__ import annotations
