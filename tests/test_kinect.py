@@ -160,25 +160,30 @@ def test_bad_sensor_settings_are_refused_with_a_clear_error(far_scenes) -> None:
         sensor.capture(mujoco.MjData(scene.model), rng=7)
 
 
-@pytest.mark.parametrize("head_tilt", [-0.4, 0.3, 0.41, 0.6])
-def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes, head_tilt: float) -> None:
-    """The lit pass skips the skybox only when the floor fills the view; check at the horizon."""
+def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes) -> None:
+    """The lit pass skips the skybox only when the floor fills the view; check from looking
+    down at the table up past the horizon."""
     scene = far_scenes[0]
     data = mujoco.MjData(scene.model)
     scene.reset(data)
-    data.joint("head_tilt_joint").qpos[0] = head_tilt
-    mujoco.mj_forward(scene.model, data)
     renderer = PassRenderer(scene.model, scene.model.camera(HEAD_CAMERA).id, *SMALL)
+    floor = renderer._floor
+    skipped = []
     try:
-        skipped = not renderer._sky_in_view(data)
-        with_rule = renderer.render(data).rgb
-        renderer._floor = None  # never skip: the reference picture
-        assert renderer._sky_in_view(data)
-        always_sky = renderer.render(data).rgb
+        for head_tilt in np.linspace(0.7, -0.4, 12):  # positive: looking down
+            data.joint("head_tilt_joint").qpos[0] = head_tilt
+            mujoco.mj_forward(scene.model, data)
+            skipped.append(not renderer._sky_in_view(data))
+            renderer._floor = floor
+            with_rule = renderer.render(data).rgb
+            renderer._floor = None  # never skip: the reference picture
+            assert renderer._sky_in_view(data)
+            always_sky = renderer.render(data).rgb
+            np.testing.assert_array_equal(with_rule, always_sky)
     finally:
         renderer.close()
-    assert skipped == (head_tilt > 0.41)  # looking up to the horizon the sky is drawn
-    np.testing.assert_array_equal(with_rule, always_sky)
+    assert skipped[0] and not skipped[-1]  # both ways were tried
+    assert skipped == sorted(skipped, reverse=True)  # skipped while the view stays low
 
 
 def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:

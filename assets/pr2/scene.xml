@@ -29,8 +29,9 @@
     <light name="ceiling" pos="0.8 0 3" dir="0 0 -1" directional="true" castshadow="false"
            diffuse="0.6 0.6 0.6" specular="0.3 0.3 0.3"/>
     <camera name="overview" pos="2.1 -1.5 1.75" xyaxes="0.7071 0.7071 0 -0.2762 0.2762 0.9206" fovy="45"/>
-    <!-- 50 m square (collision treats every plane as infinite): an infinite plane is drawn
-         as tiles round the camera, which costs a software renderer several ms a frame -->
-    <geom name="floor" type="plane" size="25 25 2" material="floor" contype="1" conaffinity="1"/>
+    <!-- 200 m square, out past the far clipping plane (collision treats every plane as
+         infinite): an infinite plane is drawn as tiles round the camera, which costs a
+         software renderer several ms a frame -->
+    <geom name="floor" type="plane" size="100 100 10" material="floor" contype="1" conaffinity="1"/>
   </worldbody>
 </mujoco>

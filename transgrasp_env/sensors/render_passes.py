@@ -31,6 +31,8 @@ from numba import njit
 from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import RenderingError
 
+SKY_HIDDEN_WITHIN = 20.0  # m: the floor is drawn well beyond this (sky first shows past ~60 m)
+
 
 @dataclass(frozen=True)
 class RenderedPasses:
@@ -176,7 +178,6 @@ class PassRenderer:
             for thread, segmentation in zip(self._threads, (False, True)))
         self._camera_id = camera_id
         self._floor = _floor_half_extent(model)
-        self._far = model.vis.map.zfar * model.stat.extent  # m: clipped beyond, sky shows
         half_height = np.tan(np.deg2rad(model.cam_fovy[camera_id]) / 2)
         self._corner_rays = np.array([[sx * half_height * width / height, sy * half_height, -1.0]
                                       for sx in (-1, 1) for sy in (-1, 1)])
@@ -192,8 +193,8 @@ class PassRenderer:
         return np.any(in_camera @ self._view_planes.T > self._cull_radius[:, None], axis=1)
 
     def _sky_in_view(self, data: mujoco.MjData) -> bool:
-        """False when every corner ray of the view meets the floor (z = 0) nearer than the
-        far clipping plane: the view is then floor and what stands on it, the sky hidden."""
+        """False when every corner ray of the view meets the floor (z = 0) within
+        SKY_HIDDEN_WITHIN: the view is then floor and what stands on it, the sky hidden."""
         if self._floor is None:
             return True
         origin = data.cam_xpos[self._camera_id]
@@ -204,7 +205,7 @@ class PassRenderer:
             return True
         reach = origin[2] / -rays[:, 2]  # ray parameter of the floor hit
         hits = origin[:2] + reach[:, None] * rays[:, :2]
-        return bool(np.any(reach * np.linalg.norm(rays, axis=1) > 0.9 * self._far)
+        return bool(np.any(reach * np.linalg.norm(rays, axis=1) > SKY_HIDDEN_WITHIN)
                     or np.any(np.abs(hits) > self._floor))
 
     def render(self, data: mujoco.MjData,
