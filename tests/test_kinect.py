@@ -244,3 +244,24 @@ def test_leaving_out_geoms_outside_the_view_never_changes_the_picture(far_scenes
     finally:
         renderer.close()
     assert min(culled_counts) > 0 and robot_pixels > 0  # geoms left out, robot arms seen
+
+
+def test_view_planes_bound_exactly_what_the_image_shows() -> None:
+    """A camera-frame point is inside every plane iff it projects inside the pixel grid."""
+    from transgrasp_env import load_pr2
+    from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
+    from transgrasp_env.sensors.render_passes import _view_planes
+
+    model = load_pr2()
+    width, height = 640, 480
+    K = camera_intrinsics(model, HEAD_CAMERA, width, height)
+    planes = _view_planes(K, width, height)
+    rng = np.random.default_rng(0)
+    points = rng.uniform([-3, -3, -1], [3, 3, 4], (5000, 3))  # optical frame
+    inside = np.all((points @ MUJOCO_TO_OPTICAL) @ planes.T <= 0, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pixels = (points @ K.T)[:, :2] / points[:, 2:]
+    shown = ((points[:, 2] > 0) & (pixels[:, 0] >= -0.5) & (pixels[:, 0] <= width - 0.5)
+             & (pixels[:, 1] >= -0.5) & (pixels[:, 1] <= height - 0.5))
+    assert inside.any() and not inside.all()
+    np.testing.assert_array_equal(inside, shown)
