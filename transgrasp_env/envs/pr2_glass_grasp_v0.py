@@ -6,7 +6,7 @@ A simulated PR2 stands before a lab table of glassware (the thesis's five object
 default) and opaque distractors, placed from a seed. It sees the table through its head
 Kinect, whose depth has holes where glass, dark and shiny things are — as a real Kinect's
 has. The task: pick up the *target* glass object (by default the nearest one) with the
-right arm. Each `reset` builds a new scene from the env's random stream (a ~0.5 s compile;
+right arm. Each `reset` builds a new scene from the env's random stream (0.1–0.2 s to build;
 recent scenes are cached, so a repeated seed resets fast) and lets the placed objects
 settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts them to sleep: an episode starts with
 the scene at rest, as a robot finds it.

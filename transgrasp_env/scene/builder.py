@@ -204,10 +204,11 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
     home = spec.key(HOME_KEYFRAME)
     home.qpos = np.concatenate([robot_qpos, object_qpos])
     ctrl = np.array(home.ctrl)
-    model = spec.compile()
+    actuators = [actuator.name for actuator in spec.actuators]  # compiled in this order
+    bare = _bare_pr2()  # the robot's qpos comes first in the scene too
     for joint in ("head_pan_joint", "head_tilt_joint"):
-        actuator = model.actuator(joint.removesuffix("_joint")).id
-        ctrl[actuator] = robot_qpos[model.joint(joint).qposadr[0]]
+        ctrl[actuators.index(joint.removesuffix("_joint"))] = robot_qpos[
+            bare.joint(joint).qposadr[0]]
     home.ctrl = ctrl
     model = spec.compile()
     classes, owners = _geom_tables(model, placed)
