@@ -12,6 +12,7 @@ from transgrasp_env.objects import (
     OPTICAL_CLASSES,
     THESIS_OBJECTS,
     ObjectDefinitionError,
+    collision_piece_count,
     collision_pieces,
     list_objects,
     load_object,
@@ -94,6 +95,7 @@ def test_collision_pieces_are_convex_few_and_cover_the_body(name):
     profile = defn.profile
     pieces = collision_pieces(defn)
     assert 1 <= len(pieces) <= 60
+    assert collision_piece_count(defn) == len(pieces)
     assert all(p.is_convex for p in pieces)
     rng = np.random.default_rng(1)
     outer = profile.array()

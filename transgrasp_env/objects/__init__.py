@@ -11,6 +11,7 @@ from .definition import (
 from .errors import ObjectDefinitionError
 from .geometry import (
     MassProperties,
+    collision_piece_count,
     collision_pieces,
     mass,
     mass_properties,
@@ -28,6 +29,7 @@ __all__ = [
     "ObjectDefinition",
     "ObjectDefinitionError",
     "Profile",
+    "collision_piece_count",
     "collision_pieces",
     "list_objects",
     "load_definition",

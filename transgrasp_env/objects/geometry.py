@@ -73,6 +73,11 @@ def collision_pieces(defn: ObjectDefinition) -> list[trimesh.Trimesh]:
     return [piece.copy() for piece in _collision_pieces(defn)]
 
 
+def collision_piece_count(defn: ObjectDefinition) -> int:
+    """len(collision_pieces(defn)), without copying the pieces (one count per placed object)."""
+    return len(_collision_pieces(defn))
+
+
 def mass_properties(defn: ObjectDefinition) -> MassProperties:
     """Mass, centre of mass and inertia of the render mesh filled at the definition's density."""
     mesh = _render_mesh(defn)

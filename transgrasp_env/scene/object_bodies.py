@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from transgrasp_env.objects import ObjectDefinition, collision_pieces, mass_properties, render_mesh
+from transgrasp_env.objects import (ObjectDefinition, collision_piece_count, collision_pieces,
+                                    mass_properties, render_mesh)
 from transgrasp_env.scene.contact import (COLLISION_GROUP, VISUAL_GROUP, WORLD_CONAFFINITY,
                                           WORLD_CONTYPE)
 
@@ -45,7 +46,7 @@ def add_object_body(spec: mujoco.MjSpec, defn: ObjectDefinition, body_name: str,
     body.add_geom(name=f"{body_name}_visual", type=mujoco.mjtGeom.mjGEOM_MESH,
                   meshname=f"{defn.name}_visual", material=f"{defn.name}_material",
                   contype=0, conaffinity=0, group=VISUAL_GROUP, density=0)
-    for k in range(len(collision_pieces(defn))):
+    for k in range(collision_piece_count(defn)):
         body.add_geom(name=f"{body_name}_collision_{k}", type=mujoco.mjtGeom.mjGEOM_MESH,
                       meshname=f"{defn.name}_collision_{k}", contype=WORLD_CONTYPE,
                       conaffinity=WORLD_CONAFFINITY, group=COLLISION_GROUP, density=0,
