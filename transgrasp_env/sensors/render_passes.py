@@ -128,14 +128,19 @@ def _filter_textures_isotropically(context: mujoco.MjrContext) -> None:
     as through the Kinect's own colour optics.
     """
     from OpenGL import GL  # PyOpenGL: mujoco's own EGL and OSMesa backends use it
+    from OpenGL.error import GLError
 
     texture_max_anisotropy = 0x84FE  # GL 4.6 / EXT_texture_filter_anisotropic
-    for name, kind in zip(context.texture[:context.ntexture],
-                          context.textureType[:context.ntexture]):
-        if kind == mujoco.mjtTexture.mjTEXTURE_2D:
-            GL.glBindTexture(GL.GL_TEXTURE_2D, int(name))
-            GL.glTexParameterf(GL.GL_TEXTURE_2D, texture_max_anisotropy, 1.0)
-    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    try:
+        for name, kind in zip(context.texture[:context.ntexture],
+                              context.textureType[:context.ntexture]):
+            if kind == mujoco.mjtTexture.mjTEXTURE_2D:
+                GL.glBindTexture(GL.GL_TEXTURE_2D, int(name))
+                GL.glTexParameterf(GL.GL_TEXTURE_2D, texture_max_anisotropy, 1.0)
+    except GLError:  # a GL without anisotropic filtering: nothing to switch off
+        pass
+    finally:
+        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
 
 
 class _InlineExecutor(Executor):
