@@ -84,20 +84,39 @@ def test_joint_bounds_are_minks_joint_and_velocity_limits(ik) -> None:
         np.testing.assert_allclose(box_lower, lower[dofs], atol=1e-12)
 
 
-def test_qp_objective_is_minks_over_the_moving_joints(ik) -> None:
+def _target_near(pose: np.ndarray, rng: np.random.Generator, scale: float) -> np.ndarray:
+    """`pose` moved by a random twist of about `scale` (m and rad)."""
     import mink
-    from transgrasp_env.control.ik_problem import task_objective
 
-    columns = ik._active[True]
-    target = side_grasp_pose(np.array([0.6, -0.2, 0.85]), -0.3)
+    twist = rng.normal(size=6) * scale
+    return (mink.SE3.from_matrix(pose) @ mink.SE3.exp(twist)).as_matrix()
+
+
+def test_qp_objective_is_minks_over_the_moving_joints(ik) -> None:
+    """The compiled objective equals mink's QP over the moving joints: far targets, and
+    targets near the tool frame (an ee_delta step's), down to mink's small-angle branch."""
+    import mink
+
+    rng = np.random.default_rng(3)
+    far = side_grasp_pose(np.array([0.6, -0.2, 0.85]), -0.3)
+    cases = 0
     for q in _random_configurations(ik, 10):
         ik.configuration.update(q)
-        ik.frame_task.set_target(mink.SE3.from_matrix(target))
-        problem = mink.build_ik(ik.configuration, [ik.frame_task, ik.posture_task], ik.dt,
-                                limits=[])
-        H, c = task_objective(ik.configuration, [ik.frame_task, ik.posture_task], columns)
-        np.testing.assert_allclose(H, problem.P[np.ix_(columns, columns)], rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(c, problem.q[columns], rtol=1e-12, atol=1e-14)
+        tool = ik.tool_pose()
+        for target in (far, *(_target_near(tool, rng, s) for s in (0.05, 1e-3, 1e-6, 1e-9))):
+            for move_torso in (True, False):
+                columns = ik._active[move_torso]
+                ik.frame_task.set_target(mink.SE3.from_matrix(target))
+                problem = mink.build_ik(ik.configuration, [ik.frame_task, ik.posture_task],
+                                        ik.dt, limits=[])
+                H, c = ik.objective.at(ik.model, ik.configuration.data, target, columns)
+                P = problem.P[np.ix_(columns, columns)]
+                # mink's closed forms cancel at small angles (≈ 1e-14 here): scale-relative
+                np.testing.assert_allclose(H, P, rtol=1e-10, atol=1e-12 * np.abs(P).max())
+                # c carries the pose error, known to ~1e-16 m at ~1 m from the origin
+                np.testing.assert_allclose(c, problem.q[columns], rtol=1e-9, atol=1e-14)
+                cases += 1
+    assert cases == 100
 
 
 def test_clearance_rows_are_minks_collision_rows(ik) -> None:

@@ -9,8 +9,8 @@ import mink
 import mujoco
 import numpy as np
 
-from transgrasp_env.control.ik_problem import (ClearanceRows, JointBounds, solve_with_daqp,
-                                               task_objective)
+from transgrasp_env.control.ik_problem import (ClearanceRows, FrameAndPostureObjective,
+                                               JointBounds, solve_with_daqp)
 from transgrasp_env.errors import TransGraspError
 from transgrasp_env.pr2.derive import urdf_joint_velocities
 from transgrasp_env.pr2.model import load_pr2_spec
@@ -85,14 +85,6 @@ def _update_kinematics(configuration: mink.Configuration, qpos: np.ndarray) -> N
     mujoco.mj_comPos(configuration.model, configuration.data)
 
 
-def _se3(pose: np.ndarray) -> mink.SE3:
-    """mink.SE3.from_matrix without its intermediate objects (it runs every control step)."""
-    wxyz_xyz = np.empty(7)
-    mujoco.mju_mat2Quat(wxyz_xyz[:4], np.ascontiguousarray(pose[:3, :3]).ravel())
-    wxyz_xyz[4:] = pose[:3, 3]
-    return mink.SE3(wxyz_xyz=wxyz_xyz)
-
-
 class ArmIK:
     """Solves for torso + one arm toward a tool-frame target; every other joint is held.
 
@@ -142,7 +134,7 @@ class ArmIK:
                         self.model, [(geoms, world)], minimum_distance_from_collisions=clearance,
                         collision_detection_distance=clearance + 0.1))
         self.clearances = ClearanceRows(self.model, self.limits)
-        self._tasks = [self.frame_task, self.posture_task]
+        self.objective = FrameAndPostureObjective(self.model, self.frame_task, self.posture_task)
         self._qadr = np.array([self.model.joint(j).qposadr[0] for j in self.joints])
         # which of the bounded joints each QP variable is (the order of `self._active`)
         self._moving = {torso: np.array([list(self.bounds.dofs).index(d) for d in dofs])
@@ -181,15 +173,13 @@ class ArmIK:
         returns the next configuration (the IK's own stays at `qpos`)."""
         configuration = self.configuration
         _update_kinematics(configuration, qpos)
-        self.frame_task.set_target(_se3(target))
         active = self._active[move_torso]
-        H, c = task_objective(configuration, self._tasks, active)
+        H, c = self.objective.at(self.model, configuration.data, target, active)
         G, h = self.clearances.at(configuration.data, self.dt, active)
         q = configuration.data.qpos.copy()
-        lower, upper = self.bounds.at(q, self.dt)
-        moving = self._moving[move_torso]
+        lower, upper = self.bounds.at(q, self.dt, self._moving[move_torso])
         velocity = np.zeros(self.model.nv)
-        velocity[active] = solve_with_daqp(H, c, G, h, lower[moving], upper[moving])
+        velocity[active] = solve_with_daqp(H, c, G, h, lower, upper)
         mujoco.mj_integratePos(self.model, q, velocity, 1.0)  # the solution is Δq
         return q
 

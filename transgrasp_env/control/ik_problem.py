@@ -17,18 +17,189 @@ import numpy as np
 from numba import njit
 
 
-def task_objective(configuration: mink.Configuration, tasks: list[mink.Task],
-                   columns: np.ndarray, damping: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
-    """(H, c) of mink's QP objective for `tasks`, over the DOFs `columns` only.
+class FrameAndPostureObjective:
+    """(H, c) of mink's QP objective for a site `FrameTask` and a `PostureTask`, over the
+    DOF columns that move, in one compiled pass.
 
     mink stacks the tasks' cost-weighted Jacobians W and errors e into H = WᵀW + (damping +
     Σ LM terms)·I and c = −eᵀW; the block of the moving DOFs needs only W's columns of them.
+    The frame task's error is the body twist log(T_frame⁻¹·T_target) and its Jacobian
+    −jlog(T_target⁻¹·T_frame)·J_body, as in mink (same closed forms, same small-angle
+    branch); the posture task's Jacobian is the identity. Costs, gains, LM damping and the
+    posture target are read from the mink tasks at each call. 1-DOF joints only.
     """
-    residuals = [task.compute_qp_residual(configuration) for task in tasks]
-    W = np.concatenate([jacobian.take(columns, axis=1) for jacobian, _, _ in residuals])
-    H = W.T @ W
-    H.flat[::len(columns) + 1] += damping + sum(lm for _, _, lm in residuals)
-    return H, -(np.concatenate([error for _, error, _ in residuals]) @ W)
+
+    def __init__(self, model: mujoco.MjModel, frame_task: mink.FrameTask,
+                 posture_task: mink.PostureTask, damping: float = 1e-12) -> None:
+        if frame_task.frame_type != "site":
+            raise ValueError(f"the frame task must track a site, got a {frame_task.frame_type}")
+        one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        if not all(int(t) in one_dof for t in model.jnt_type):
+            raise ValueError("FrameAndPostureObjective handles hinge and slide joints only")
+        self.frame_task, self.posture_task, self.damping = frame_task, posture_task, damping
+        self._site = model.site(frame_task.frame_name).id
+        self._dof_qpos = model.jnt_qposadr[model.dof_jntid].astype(np.int64)
+        self._jacp = np.empty((3, model.nv))
+        self._jacr = np.empty((3, model.nv))
+
+    def at(self, model: mujoco.MjModel, data: mujoco.MjData, target: np.ndarray,
+           columns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(H, c) over `columns` at the kinematics in `data`, the frame toward `target` (4×4)."""
+        frame, posture = self.frame_task, self.posture_task
+        if posture.target_q is None:
+            raise mink.TargetNotSet("PostureTask")
+        mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self._site)
+        return _frame_and_posture(
+            data.site_xpos[self._site], data.site_xmat[self._site], target, self._jacp,
+            self._jacr, data.qpos, posture.target_q, self._dof_qpos, columns, frame.cost,
+            float(frame.gain), float(frame.lm_damping), posture.cost, float(posture.gain),
+            float(posture.lm_damping), self.damping)
+
+
+_SMALL = 1e-10  # mink's threshold on θ (rotation log) and θ² (SE3 log and jlog)
+
+
+@njit(cache=True, nogil=True)
+def _skew(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@njit(cache=True, nogil=True)
+def _mul3(a, b):
+    out = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                out[i, j] += a[i, k] * b[k, j]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _rotation_log(R):
+    """Rotation vector of R, through its unit quaternion (w ≥ 0)."""
+    trace = R[0, 0] + R[1, 1] + R[2, 2]
+    if trace > 0.0:
+        w = 0.5 * np.sqrt(1.0 + trace)
+        x, y, z = (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), \
+            (R[1, 0] - R[0, 1]) / (4 * w)
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        x = 0.5 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        w, y, z = (R[2, 1] - R[1, 2]) / (4 * x), (R[0, 1] + R[1, 0]) / (4 * x), \
+            (R[0, 2] + R[2, 0]) / (4 * x)
+    elif R[1, 1] > R[2, 2]:
+        y = 0.5 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        w, x, z = (R[0, 2] - R[2, 0]) / (4 * y), (R[0, 1] + R[1, 0]) / (4 * y), \
+            (R[1, 2] + R[2, 1]) / (4 * y)
+    else:
+        z = 0.5 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        w, x, y = (R[1, 0] - R[0, 1]) / (4 * z), (R[0, 2] + R[2, 0]) / (4 * z), \
+            (R[1, 2] + R[2, 1]) / (4 * z)
+    norm = np.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0.0:
+        norm = -norm
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    vector_norm = np.sqrt(x * x + y * y + z * z)
+    if vector_norm < _SMALL:
+        return np.zeros(3)
+    scale = 2.0 * np.arctan2(vector_norm, w) / vector_norm
+    return np.array([scale * x, scale * y, scale * z])
+
+
+@njit(cache=True, nogil=True)
+def _se3_jlog_inverse_error(rho, omega, theta2):
+    """mink's jlog(T⁻¹) for T = exp((ρ, ω)): the left Jacobian inverse of SE(3) at (ρ, ω)."""
+    out = np.eye(6)
+    if theta2 < _SMALL:
+        return out
+    theta = np.sqrt(theta2)
+    sin, cos = np.sin(theta), np.cos(theta)
+    W, V = _skew(omega), _skew(rho)
+    WW = _mul3(W, W)
+    beta = (1.0 - theta * sin / (2.0 * (1.0 - cos))) / theta2
+    L = np.eye(3) - 0.5 * W + beta * WW
+    theta4 = theta2 * theta2
+    b = (theta - sin) / (theta2 * theta)
+    c = (1.0 - 0.5 * theta2 - cos) / theta4
+    d = (2.0 * theta - 3.0 * sin + theta * cos) / (2.0 * theta4 * theta)
+    VW = _mul3(V, W)
+    WV = VW.T.copy()
+    WVW = _mul3(WV, W)
+    VWW = _mul3(VW, W)
+    Q = 0.5 * V + b * (WV + VW + WVW) - c * (VWW - VWW.T - 3.0 * WVW) \
+        + d * (_mul3(WVW, W) + _mul3(W, WVW))
+    LQL = _mul3(_mul3(L, Q), L)
+    out[:3, :3] = L
+    out[3:, 3:] = L
+    out[:3, 3:] = -LQL
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _frame_and_posture(site_pos, site_mat, target, jacp, jacr, q, q_posture, dof_qpos, columns,
+                       frame_cost, frame_gain, frame_lm, posture_cost, posture_gain, posture_lm,
+                       damping):
+    R = site_mat.reshape(3, 3)
+    # the frame task: body twist e = log(T_b⁻¹ T_t) = (ρ, ω)
+    R_bt = np.zeros((3, 3))
+    p_bt = np.zeros(3)
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                R_bt[i, j] += R[k, i] * target[k, j]
+            p_bt[i] += R[j, i] * (target[j, 3] - site_pos[j])
+    omega = _rotation_log(R_bt)
+    theta2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]
+    W = _skew(omega)
+    if theta2 < _SMALL:
+        v_inverse = np.eye(3) - 0.5 * W + _mul3(W, W) / 12.0
+    else:
+        theta = np.sqrt(theta2)
+        half = 0.5 * theta
+        v_inverse = np.eye(3) - 0.5 * W \
+            + (1.0 - 0.5 * theta * np.cos(half) / np.sin(half)) / theta2 * _mul3(W, W)
+    rho = np.zeros(3)
+    for i in range(3):
+        for j in range(3):
+            rho[i] += v_inverse[i, j] * p_bt[j]
+    jlog = _se3_jlog_inverse_error(rho, omega, theta2)
+    n = len(columns)
+    body = np.empty((6, n))  # the frame's body Jacobian over the columns
+    for col in range(n):
+        dof = columns[col]
+        for i in range(3):
+            body[i, col] = R[0, i] * jacp[0, dof] + R[1, i] * jacp[1, dof] + R[2, i] * jacp[2, dof]
+            body[3 + i, col] = R[0, i] * jacr[0, dof] + R[1, i] * jacr[1, dof] \
+                + R[2, i] * jacr[2, dof]
+    error = np.empty(6)
+    error[:3], error[3:] = rho, omega
+    weighted = np.empty((6, n))
+    weighted_error = np.empty(6)
+    for r in range(6):
+        weighted_error[r] = frame_cost[r] * (-frame_gain * error[r])
+        for col in range(n):
+            total = 0.0
+            for k in range(6):
+                total += jlog[r, k] * body[k, col]
+            weighted[r, col] = -frame_cost[r] * total
+    mu = frame_lm * np.sum(weighted_error * weighted_error)
+    # the posture task: e = q − q*, Jacobian I
+    posture_error = np.empty(len(dof_qpos))
+    for dof in range(len(dof_qpos)):
+        adr = dof_qpos[dof]
+        posture_error[dof] = posture_cost[dof] * (-posture_gain * (q[adr] - q_posture[adr]))
+    mu += posture_lm * np.sum(posture_error * posture_error)
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            for r in range(6):
+                H[i, j] += weighted[r, i] * weighted[r, j]
+        for r in range(6):
+            c[i] -= weighted_error[r] * weighted[r, i]
+        dof = columns[i]
+        H[i, i] += posture_cost[dof] * posture_cost[dof] + damping + mu
+        c[i] -= posture_error[dof] * posture_cost[dof]
+    return H, c
 
 
 class JointBounds:
@@ -50,14 +221,28 @@ class JointBounds:
         self._upper = np.where(limited, ranges[:, 1], np.inf)
         self._speed = np.array(list(velocities.values()), dtype=float)
         self._gain = gain
+        self._all = np.arange(len(self.dofs))
 
-    def at(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) bounds on Δq of `self.dofs` at configuration `q`."""
-        position = q[self._qadr]
-        step = self._speed * dt
-        lower = np.maximum(self._gain * (self._lower - position), -step)
-        upper = np.minimum(self._gain * (self._upper - position), step)
-        return lower, upper
+    def at(self, q: np.ndarray, dt: float, pick: np.ndarray | None = None
+           ) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) bounds on Δq of `self.dofs` (or of `self.dofs[pick]`) at
+        configuration `q`."""
+        if pick is None:
+            pick = self._all
+        return _box_bounds(q, self._qadr, self._lower, self._upper, self._speed, dt,
+                           self._gain, pick)
+
+
+@njit(cache=True, nogil=True)
+def _box_bounds(q, qadr, lowest, highest, speed, dt, gain, pick):
+    lower = np.empty(len(pick))
+    upper = np.empty(len(pick))
+    for i in range(len(pick)):
+        j = pick[i]
+        position = q[qadr[j]]
+        lower[i] = max(gain * (lowest[j] - position), -speed[j] * dt)
+        upper[i] = min(gain * (highest[j] - position), speed[j] * dt)
+    return lower, upper
 
 
 class ClearanceRows:

@@ -122,8 +122,9 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
+from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper
+from transgrasp_env.envs.base_frame import poses_in_base
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
 from transgrasp_env.envs.pad_contacts import PadContacts
 from transgrasp_env.errors import PlacementError, TransGraspError
@@ -145,6 +146,7 @@ CONTROL_MODES = ("ee_delta", "joint_pos", "grasp_pose")
 REWARD_TYPES = ("sparse", "dense")
 GRASP_POSITION_LOW = (0.0, -1.5, 0.0)
 GRASP_POSITION_HIGH = (2.0, 1.5, 2.0)
+_OPTICAL_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # camera pose columns, MuJoCo -> optical
 
 
 class InvalidAction(TransGraspError, ValueError):
@@ -180,16 +182,6 @@ def _pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
     pose[:3, 3] = xpos
     pose[3] = _LAST_ROW
     return pose
-
-
-def _inverse_pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
-    """The inverse of `_pose(xpos, xmat)`."""
-    rotation_t = xmat.reshape(3, 3).T
-    out = np.empty((4, 4))
-    out[:3, :3] = rotation_t
-    out[:3, 3] = -rotation_t @ xpos
-    out[3] = _LAST_ROW
-    return out
 
 
 class PR2GlassGraspEnv(gym.Env):
@@ -504,22 +496,18 @@ class PR2GlassGraspEnv(gym.Env):
     # ----------------------------------------------------------------- observation
     def _observe(self) -> tuple[dict, dict]:
         data = self.data
-        base_from_world = _inverse_pose(data.xpos[self._base], data.xmat[self._base])
-        camera_world = camera_pose_optical(self.scene.model, data, self._camera)
+        tool_pose, camera_pose, object_poses = poses_in_base(
+            data.xpos, data.xmat, self._base, data.site_xpos[self._site],
+            data.site_xmat[self._site], data.cam_xpos[self._camera], data.cam_xmat[self._camera],
+            _OPTICAL_SIGNS, self._bodies)
         observation = {
             "joint_pos": data.qpos[:self.robot_nq].copy(),
             "joint_vel": data.qvel[:self.robot_nv].copy(),
             "gripper_opening": np.array([self._gripper.opening(data)]),
-            "tool_pose": base_from_world @ self._tool_world(),
+            "tool_pose": tool_pose,
             "camera_K": self._K.copy(),
-            "camera_pose": base_from_world @ camera_world,
+            "camera_pose": camera_pose,
         }
-        rotations = data.xmat[self._bodies].reshape(-1, 3, 3)
-        object_poses = np.zeros((self.n_objects, 4, 4))
-        object_poses[:, :3, :3] = base_from_world[:3, :3] @ rotations
-        object_poses[:, :3, 3] = data.xpos[self._bodies] @ base_from_world[:3, :3].T \
-            + base_from_world[:3, 3]
-        object_poses[:, 3, 3] = 1.0
         extra: dict[str, Any] = {}
         if self.obs_mode == "rgbd":
             if self._sensor is None:
@@ -535,14 +523,16 @@ class PR2GlassGraspEnv(gym.Env):
             observation["object_poses"] = object_poses
             observation["target_pose"] = object_poses[self._target].copy()
 
-        pad_forces = self._forces[self._target, self._own_pads]
+        forces = self._forces[self._target]
+        pad_forces = np.array([forces[self._own_pads[0]], forces[self._own_pads[1]]])
         lift = float(data.xpos[self._bodies[self._target], 2] - self.scene.table.height)
         broken = bool(self._broken.any())
         held = bool(pad_forces[0] > HELD_FORCE and pad_forces[1] > HELD_FORCE)
         info = {
             "is_success": bool(lift >= LIFTED and held and not broken),
             "broken": broken,
-            "broken_objects": tuple(n for n, b in zip(self._names, self._broken) if b),
+            "broken_objects": tuple(n for n, b in zip(self._names, self._broken) if b)
+            if broken else (),
             "target": self._names[self._target],
             "target_index": self._target,
             "object_names": self._names,
@@ -550,7 +540,7 @@ class PR2GlassGraspEnv(gym.Env):
             "optical_classes": self._classes,
             "object_poses": object_poses,
             "lift_height": lift,
-            "pad_forces": pad_forces.copy(),
+            "pad_forces": pad_forces,
             "scene_seed": self.scene.seed,
             **extra,
         }
