@@ -108,7 +108,6 @@ context inherited through `fork` hangs).
 
 from __future__ import annotations
 
-import math
 import os
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
@@ -125,6 +124,7 @@ from gymnasium.error import ResetNeeded
 from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper
 from transgrasp_env.envs.base_frame import poses_in_base
+from transgrasp_env.envs.ee_target import advance_target
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
 from transgrasp_env.envs.pad_contacts import PadContacts
 from transgrasp_env.errors import PlacementError, TransGraspError
@@ -156,21 +156,6 @@ class InvalidAction(TransGraspError, ValueError):
 @cache
 def _bare_pr2() -> mujoco.MjModel:
     return load_pr2()
-
-
-def _rotation(rotvec: np.ndarray) -> np.ndarray:
-    """Rodrigues: the rotation matrix of a rotation vector (scalar arithmetic: it runs at
-    every ee_delta step, where numpy's per-call cost on 3-vectors dominates)."""
-    x, y, z = (float(v) for v in rotvec)
-    angle = math.sqrt(x * x + y * y + z * z)
-    if angle < 1e-12:
-        return np.eye(3)
-    x, y, z = x / angle, y / angle, z / angle
-    s, c = math.sin(angle), math.cos(angle)
-    t = 1.0 - c
-    return np.array([[c + x * x * t, x * y * t - z * s, x * z * t + y * s],
-                     [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
-                     [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
 
 
 _LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
@@ -449,14 +434,9 @@ class PR2GlassGraspEnv(gym.Env):
     def _command(self, action: np.ndarray) -> None:
         model, data = self.scene.model, self.data
         if self.control_mode == "ee_delta":
-            target = self._tool_target
-            target[:3, 3] += action[:3] * self.POSITION_STEP
-            target[:3, :3] = _rotation(action[3:6] * self.ROTATION_STEP) @ target[:3, :3]
-            lead = target[:3, 3] - data.site_xpos[self._site]
-            distance = float(np.sqrt(lead @ lead))
-            if distance > self.TARGET_LEAD:  # no wind-up while the arm is blocked
-                target[:3, 3] = data.site_xpos[self._site] + lead * (self.TARGET_LEAD / distance)
-            self._q_command = self._ik.step(self._q_command, target, move_torso=True)
+            advance_target(self._tool_target, action, data.site_xpos[self._site],
+                           self.POSITION_STEP, self.ROTATION_STEP, self.TARGET_LEAD)
+            self._q_command = self._ik.step(self._q_command, self._tool_target, move_torso=True)
             data.ctrl[self._arm_actuators] = self._q_command[self._ik.joint_qpos_addresses]
             opening = 0.5 * (action[6] + 1.0) * self.max_opening
         else:
