@@ -1,12 +1,15 @@
 """Gymnasium env steps per second, beside the raw physics of the same scene in the same run.
 
-Run: python benchmarks/env_speed.py [--steps N] [--rgbd-steps M] [--seed S]
+Run: python benchmarks/env_speed.py [--steps N] [--rounds R] [--rgbd-steps M] [--seed S]
 Prints markdown tables. One env step is one 40 ms control step (25 Hz): 5 physics steps
 of 8 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
 frame for rgbd). Random actions from the action space; resets are not timed.
-Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s at 640x480. Beside
-the rate (steps over their total time) it prints 1 / the median step, which leaves out the
-stalls of a shared machine.
+Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s at 640x480.
+A shared machine's speed swings by up to 2x within minutes, so the state modes run in R
+interleaved rounds, each beside a raw-physics measurement: the verdict is on the median
+round, the range shows the swing, and env/physics (same round) is the machine-independent
+figure. Beside each rate (steps over their total time) it prints 1 / the median step,
+which leaves out the stalls.
 """
 
 from __future__ import annotations
@@ -26,100 +29,150 @@ from transgrasp_env.envs.pr2_glass_grasp_v0 import CONTROL_DT
 
 STATE_TARGET = 2_000
 RGBD_TARGET = 25
+PARTS = {"controller": "_command", "physics": "_physics_step", "observation": "_observe"}
 
 
-def physics_rate(seed: int, steps: int, settle: int = 1000) -> float:
-    """Raw mj_step calls per second of the env's first scene, objects at rest."""
-    env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state")
-    env.reset(seed=seed)
-    scene_seed = env.unwrapped.scene.seed
-    env.close()
-    model = build_scene(scene_seed).model
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    for _ in range(settle):
-        mujoco.mj_step(model, data)
-    start = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data)
-    return steps / (time.perf_counter() - start)
+class RestingPhysics:
+    """Raw mj_step calls on the env's first scene, objects at rest (no env around them)."""
 
+    def __init__(self, seed: int, settle: int = 1000) -> None:
+        env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state")
+        env.reset(seed=seed)
+        self.model = build_scene(env.unwrapped.scene.seed).model
+        env.close()
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
+        for _ in range(settle):
+            mujoco.mj_step(self.model, self.data)
 
-def env_rate(seed: int, steps: int, warmup: int = 20, **kwargs) -> tuple[float, dict]:
-    """Env steps per second with random actions (resets excluded), and time per part."""
-    env = gym.make(PR2_GLASS_GRASP_ID, disable_env_checker=True, **kwargs)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    unwrapped = env.unwrapped
-    for _ in range(warmup):  # renderer creation, caches
-        env.step(env.action_space.sample())
-    parts = {"ik": 0.0, "physics": 0.0, "observe": 0.0}
-    originals = {"ik": unwrapped._command, "physics": unwrapped._physics_step,
-                 "observe": unwrapped._observe}
-
-    def timed(name):
-        def wrapper(*args):
-            start = time.perf_counter()
-            out = originals[name](*args)
-            parts[name] += time.perf_counter() - start
-            return out
-        return wrapper
-
-    step_times: list[float] = []
-    for name in originals:
-        setattr(unwrapped, f"_{dict(ik='command', physics='physics_step', observe='observe')[name]}",
-                timed(name))
-    while len(step_times) < steps:
-        action = env.action_space.sample()
+    def rate(self, steps: int) -> float:
         start = time.perf_counter()
-        _, _, terminated, truncated, _ = env.step(action)
-        step_times.append(time.perf_counter() - start)
+        for _ in range(steps):
+            mujoco.mj_step(self.model, self.data)
+        return steps / (time.perf_counter() - start)
+
+
+class EnvRun:
+    """One env with random actions; `rate` times steps, `parts` times the step's pieces."""
+
+    def __init__(self, seed: int, warmup: int = 20, **kwargs) -> None:
+        self.env = gym.make(PR2_GLASS_GRASP_ID, disable_env_checker=True, **kwargs)
+        self.env.reset(seed=seed)
+        self.env.action_space.seed(seed)
+        for _ in range(warmup):  # renderer creation, caches
+            self._step()
+
+    def _step(self) -> float:
+        action = self.env.action_space.sample()
+        start = time.perf_counter()
+        _, _, terminated, truncated, _ = self.env.step(action)
+        elapsed = time.perf_counter() - start
         if terminated or truncated:
-            env.reset()
-    env.close()
-    done = len(step_times)
-    parts = {k: 1e3 * v / done for k, v in parts.items()}
-    parts["median_step_rate"] = 1.0 / float(np.median(step_times))
-    return done / sum(step_times), parts
+            self.env.reset()
+        return elapsed
+
+    def rate(self, steps: int) -> tuple[float, float]:
+        """(steps over their total time, 1 / the median step)."""
+        times = [self._step() for _ in range(steps)]
+        return len(times) / sum(times), 1.0 / float(np.median(times))
+
+    def parts(self, steps: int) -> dict[str, float]:
+        """Mean ms per step in the controller, the physics steps and the observation."""
+        unwrapped = self.env.unwrapped
+        totals = dict.fromkeys(PARTS, 0.0)
+
+        def timed(name, method):
+            def wrapper(*args):
+                start = time.perf_counter()
+                out = method(*args)
+                totals[name] += time.perf_counter() - start
+                return out
+            return wrapper
+
+        for name, attribute in PARTS.items():
+            setattr(unwrapped, attribute, timed(name, getattr(unwrapped, attribute)))
+        for _ in range(steps):
+            self._step()
+        for attribute in PARTS.values():
+            delattr(unwrapped, attribute)  # back to the class's methods
+        return {name: 1e3 * total / steps for name, total in totals.items()}
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def _span(values: list[float]) -> str:
+    return f"{min(values):,.0f}–{max(values):,.0f}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000, help="steps for the state runs")
+    parser.add_argument("--steps", type=int, default=2000, help="steps per round, state modes")
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds, state modes")
     parser.add_argument("--rgbd-steps", type=int, default=100, help="steps for the rgbd runs")
     parser.add_argument("--physics-steps", type=int, default=20_000)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
+    if args.steps < 1 or args.rounds < 1 or args.rgbd_steps < 0 or args.physics_steps < 1:
+        parser.error("--steps, --rounds and --physics-steps must be positive, --rgbd-steps >= 0")
 
-    physics = physics_rate(args.seed, args.physics_steps)
-    runs = [
-        ("state", "ee_delta", "-", dict(obs_mode="state", control_mode="ee_delta"), args.steps),
-        ("state", "joint_pos", "-", dict(obs_mode="state", control_mode="joint_pos"), args.steps),
-        ("rgbd", "ee_delta", "640x480", dict(width=640, height=480), args.rgbd_steps),
-        ("rgbd", "ee_delta", "320x240", dict(width=320, height=240), args.rgbd_steps),
-    ]
     timestep = load_pr2().opt.timestep
     substeps = round(CONTROL_DT / timestep)
     print(f"mujoco {mujoco.__version__}, gymnasium {gym.__version__}, "
           f"{platform.processor() or platform.machine()}, control 25 Hz = {substeps} x "
-          f"{1e3 * timestep:g} ms physics steps; random actions, resets not timed\n")
-    print("| measurement | steps/s | physics-step equivalent |")
+          f"{1e3 * timestep:g} ms physics steps; random actions, resets not timed; "
+          f"{args.rounds} rounds x {args.steps} steps (state)\n")
+
+    physics = RestingPhysics(args.seed)
+    state_runs = {control: EnvRun(args.seed, obs_mode="state", control_mode=control)
+                  for control in ("ee_delta", "joint_pos")}
+    physics_rates: list[float] = []
+    rates = {control: [] for control in state_runs}
+    for _ in range(args.rounds):
+        physics_rates.append(physics.rate(args.physics_steps))
+        for control, run in state_runs.items():
+            rates[control].append(run.rate(args.steps))
+
+    print("| measurement | steps/s, median round (range) | physics-step equivalent |")
     print("| --- | ---: | ---: |")
-    print(f"| raw physics, env's scene, objects at rest | {physics:,.0f} mj_step/s | "
-          f"{physics / substeps:,.0f} control steps/s |")
+    median_physics = float(np.median(physics_rates))
+    print(f"| raw physics, env's scene, objects at rest | {median_physics:,.0f} mj_step/s "
+          f"({_span(physics_rates)}) | {median_physics / substeps:,.0f} control steps/s |")
     print()
     print("| obs_mode | control_mode | image | env steps/s | target | 1 / median step | "
-          "controller ms | physics ms | observation ms |")
-    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for obs_mode, control, image, kwargs, steps in runs:
-        rate, parts = env_rate(args.seed, steps, **kwargs)
+          "env / raw physics | controller ms | physics ms | observation ms |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+
+    def row(obs_mode, control, image, round_rates, parts, physics_of_rounds):
+        rate = float(np.median([r for r, _ in round_rates]))
+        median_step = float(np.median([m for _, m in round_rates]))
         target = STATE_TARGET if obs_mode == "state" else RGBD_TARGET
         verdict = "met" if rate >= target else "MISSED"
-        print(f"| {obs_mode} | {control} | {image} | {rate:,.0f} | >= {target:,} ({verdict}) | "
-              f"{parts['median_step_rate']:,.0f} | {parts['ik']:.3f} | {parts['physics']:.3f} | "
-              f"{parts['observe']:.3f} |")
-    print("\nenv steps/s: steps over their total time (the target's measure); 1 / median "
-          "step: the same steps without the slowest ones (machine stalls, settling).")
+        shown = f"{rate:,.0f}" if len(round_rates) == 1 else \
+            f"{rate:,.0f} ({_span([r for r, _ in round_rates])})"
+        ratio = "-"
+        if physics_of_rounds is not None:
+            ratios = [r / (p / substeps) for (r, _), p in zip(round_rates, physics_of_rounds)]
+            ratio = f"{np.median(ratios):.2f}"
+        print(f"| {obs_mode} | {control} | {image} | {shown} | >= {target:,} ({verdict}) | "
+              f"{median_step:,.0f} | {ratio} | {parts['controller']:.3f} | "
+              f"{parts['physics']:.3f} | {parts['observation']:.3f} |")
+
+    for control, run in state_runs.items():
+        row("state", control, "-", rates[control], run.parts(args.steps // 4), physics_rates)
+        run.close()
+    for image, (width, height) in (("640x480", (640, 480)), ("320x240", (320, 240))):
+        if not args.rgbd_steps:
+            break
+        run = EnvRun(args.seed, width=width, height=height)
+        round_rates = [run.rate(args.rgbd_steps)]
+        row("rgbd", "ee_delta", image, round_rates, run.parts(max(args.rgbd_steps // 4, 1)),
+            None)
+        run.close()
+    print("\nenv steps/s: steps over their total time (the target's measure), median of the "
+          "rounds; 1 / median step: the same without the slowest steps (machine stalls); "
+          "env / raw physics: env steps/s over the resting scene's control-step equivalent "
+          "in the same round; parts: mean ms a step, timed in a separate quarter-length run.")
 
 
 if __name__ == "__main__":

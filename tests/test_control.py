@@ -119,6 +119,38 @@ def test_qp_objective_is_minks_over_the_moving_joints(ik) -> None:
     assert cases == 100
 
 
+def test_box_qp_solves_the_bounded_qp_daqp_solves() -> None:
+    """The compiled box solver (the IK's QP when no clearance row is in reach): bounds hold
+    exactly, the KKT conditions hold, and it agrees with daqp within daqp's tolerance."""
+    from transgrasp_env.control.ik_problem import box_qp, solve_with_daqp
+
+    rng = np.random.default_rng(0)
+    held_bounds = 0
+    for _ in range(500):
+        n = int(rng.integers(1, 9))
+        A = rng.normal(size=(n + 3, n))
+        H = A.T @ A + 1e-3 * np.eye(n)
+        f = rng.normal(size=n) * rng.choice([1e-4, 1e-2, 1.0])
+        lower = -rng.uniform(0, 1, n) * rng.choice([1e-3, 1e-1, 1.0])
+        upper = rng.uniform(0, 1, n) * rng.choice([1e-3, 1e-1, 1.0])
+        if rng.uniform() < 0.2:  # a box without the origin (a joint beyond its limit)
+            shift = rng.normal(size=n) * 0.5
+            lower, upper = lower + shift, upper + shift
+        x, solved = box_qp(H, f, lower, upper)
+        assert solved
+        assert np.all(x >= lower) and np.all(x <= upper)
+        gradient = H @ x + f
+        free = (x > lower) & (x < upper)
+        assert np.all(np.abs(gradient[free]) <= 1e-9 * (1 + np.abs(f).max()))
+        assert np.all(gradient[x == lower] >= -1e-9) and np.all(gradient[x == upper] <= 1e-9)
+        held_bounds += int((~free).sum())
+        reference = solve_with_daqp(H, f, None, None, lower, upper)
+        np.testing.assert_allclose(x, reference, atol=1e-5)  # daqp: primal_tol 1e-6
+    assert held_bounds > 500
+    _, solved = box_qp(np.eye(2), np.zeros(2), np.array([0.0, 1.0]), np.array([1.0, 0.5]))
+    assert not solved  # an empty box goes to daqp, which reports it
+
+
 def test_clearance_rows_are_minks_collision_rows(ik) -> None:
     """Every pair mink's limits constrain gets the same row over the moving joints; the
     pairs skipped as out of reach are those mink leaves at zero."""

@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.control.ik_problem import (ClearanceRows, FrameAndPostureObjective,
-                                               JointBounds, solve_with_daqp)
+                                               JointBounds, solve_qp)
 from transgrasp_env.errors import TransGraspError
 from transgrasp_env.pr2.derive import urdf_joint_velocities
 from transgrasp_env.pr2.model import load_pr2_spec
@@ -92,8 +92,9 @@ class ArmIK:
     ranges and the URDF's joint velocities (as box bounds, `JointBounds`), and clearances
     between the arm/gripper and the table top and any obstacles (upright cylinders standing
     for the other objects), mink collision-avoidance limits passed as an explicit list.
-    daqp solves each QP over the moving joints only (`ik_problem`: mink's objective and
-    rows, restricted to those joints' columns).
+    Each QP is over the moving joints only (`ik_problem`: mink's objective and rows,
+    restricted to those joints' columns, built in compiled passes); daqp solves it, or, when
+    no clearance row is in reach (most steps), a compiled box-constrained solver.
     """
 
     def __init__(self, table: Table = Table(), side: Side = "right", dt: float = 0.04,
@@ -179,7 +180,7 @@ class ArmIK:
         q = configuration.data.qpos.copy()
         lower, upper = self.bounds.at(q, self.dt, self._moving[move_torso])
         velocity = np.zeros(self.model.nv)
-        velocity[active] = solve_with_daqp(H, c, G, h, lower, upper)
+        velocity[active] = solve_qp(H, c, G, h, lower, upper)
         mujoco.mj_integratePos(self.model, q, velocity, 1.0)  # the solution is Δq
         return q
 

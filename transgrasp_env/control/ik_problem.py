@@ -3,7 +3,10 @@
 mink's `build_ik` assembles the QP over every DOF of the model (29 for the PR2) and the
 solver then sees frozen joints as variables. The arm moves 7 or 8 of them; these pieces
 build the same objective, the same joint limits and the same clearance rows as mink does,
-restricted to those columns (tests compare them with mink's), and hand them to daqp.
+restricted to those columns (tests compare them with mink's), and solve it: daqp, or a
+compiled active-set solver for the common box-only case. A control step runs the IK once,
+so per-call overhead matters as much as arithmetic: the objective, the bounds and the box
+solver are numba-compiled passes.
 """
 
 from __future__ import annotations
@@ -339,6 +342,20 @@ def _pairs_in_reach(xpos, xmat, rbound, aabb, sphere, box, reach):
 _C_INT = np.dtype(c_int)  # daqp's constraint-sense array; resolving ctypes costs ~2 µs a call
 
 
+def solve_qp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.ndarray | None,
+             lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """argmin ½xᵀHx + fᵀx s.t. Gx ≤ h, lower ≤ x ≤ upper (H positive definite).
+
+    Most control steps have no clearance row in reach, only the joint bounds: those boxes
+    go to a compiled active-set solver (`box_qp`, exact bounds); the rest, and any box
+    that solver gives up on, to daqp."""
+    if G is None:
+        x, solved = box_qp(H, f, lower, upper)
+        if solved:
+            return x
+    return solve_with_daqp(H, f, G, h, lower, upper)
+
+
 def solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.ndarray | None,
                     lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """argmin ½xᵀHx + fᵀx s.t. Gx ≤ h, lower ≤ x ≤ upper, by daqp (bounds first, as daqp
@@ -352,3 +369,93 @@ def solve_with_daqp(H: np.ndarray, f: np.ndarray, G: np.ndarray | None, h: np.nd
     if exitflag <= 0:
         raise mink.NoSolutionFound(f"daqp (exit flag {exitflag})")
     return x
+
+
+@njit(cache=True, nogil=True)
+def _free_minimiser(H, f, x, free):
+    """x with its free entries replaced by the minimiser over them, the others held
+    (Cholesky of H's free block)."""
+    index = np.flatnonzero(free)
+    k = len(index)
+    L = np.zeros((k, k))
+    rhs = np.empty(k)
+    for a in range(k):
+        i = index[a]
+        total = -f[i]
+        for j in range(len(x)):
+            if not free[j]:
+                total -= H[i, j] * x[j]
+        rhs[a] = total
+        for b in range(a + 1):
+            value = H[i, index[b]]
+            for c in range(b):
+                value -= L[a, c] * L[b, c]
+            if a == b:
+                L[a, a] = np.sqrt(value)
+            else:
+                L[a, b] = value / L[b, b]
+    for a in range(k):  # L y = rhs
+        for c in range(a):
+            rhs[a] -= L[a, c] * rhs[c]
+        rhs[a] /= L[a, a]
+    for a in range(k - 1, -1, -1):  # Lᵀ z = y
+        for c in range(a + 1, k):
+            rhs[a] -= L[c, a] * rhs[c]
+        rhs[a] /= L[a, a]
+    out = x.copy()
+    for a in range(k):
+        out[index[a]] = rhs[a]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def box_qp(H, f, lower, upper, max_iterations=100, multiplier_tolerance=1e-12):
+    """(argmin ½xᵀHx + fᵀx s.t. lower ≤ x ≤ upper, True) for H positive definite, by a
+    primal active-set method: bounds hold exactly, the KKT conditions to rounding.
+    (undefined, False) if the box is empty or it does not converge."""
+    n = len(f)
+    x = np.empty(n)
+    bound = np.zeros(n, np.int64)  # -1 held at lower, +1 held at upper, 0 free
+    for i in range(n):
+        if lower[i] > upper[i]:
+            return x, False
+        x[i] = min(max(0.0, lower[i]), upper[i])
+        if x[i] == lower[i] and lower[i] > 0.0:
+            bound[i] = -1
+        elif x[i] == upper[i] and upper[i] < 0.0:
+            bound[i] = 1
+    for _ in range(max_iterations):
+        candidate = _free_minimiser(H, f, x, bound == 0)
+        step, blocking = 1.0, -1
+        for i in range(n):
+            if bound[i] != 0:
+                continue
+            move = candidate[i] - x[i]
+            if candidate[i] < lower[i] and (lower[i] - x[i]) / move < step:
+                step, blocking = (lower[i] - x[i]) / move, i
+            elif candidate[i] > upper[i] and (upper[i] - x[i]) / move < step:
+                step, blocking = (upper[i] - x[i]) / move, i
+        if blocking >= 0:  # walk to the first bound in the way and hold it there
+            for i in range(n):
+                if bound[i] == 0:
+                    x[i] += step * (candidate[i] - x[i])
+            if candidate[blocking] < lower[blocking]:
+                x[blocking], bound[blocking] = lower[blocking], -1
+            else:
+                x[blocking], bound[blocking] = upper[blocking], 1
+            continue
+        x = candidate
+        worst, release = -multiplier_tolerance, -1
+        for i in range(n):  # held bounds must push outward: multiplier ≥ 0
+            if bound[i] == 0:
+                continue
+            gradient = f[i]
+            for j in range(n):
+                gradient += H[i, j] * x[j]
+            multiplier = gradient if bound[i] < 0 else -gradient
+            if multiplier < worst:
+                worst, release = multiplier, i
+        if release < 0:
+            return x, True
+        bound[release] = 0
+    return x, False

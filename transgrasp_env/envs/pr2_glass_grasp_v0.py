@@ -123,6 +123,7 @@ from gymnasium.error import ResetNeeded
 
 from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper
+from transgrasp_env.envs.action_check import clipped_if_finite
 from transgrasp_env.envs.base_frame import poses_in_base
 from transgrasp_env.envs.ee_target import advance_target
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
@@ -232,6 +233,8 @@ class PR2GlassGraspEnv(gym.Env):
 
         self.observation_space = self._make_observation_space()
         self.action_space = self._make_action_space(bare)
+        self._action_low = self.action_space.low.astype(np.float64)
+        self._action_high = self.action_space.high.astype(np.float64)
 
         self._scenes: OrderedDict[int, tuple[Scene, np.ndarray]] = OrderedDict()
         self.scene: Scene | None = None
@@ -419,10 +422,11 @@ class PR2GlassGraspEnv(gym.Env):
         if action.shape != self.action_space.shape:
             raise InvalidAction(f"{self.control_mode} action must have shape "
                                 f"{self.action_space.shape}, got {action.shape}")
-        if not np.isfinite(action).all():
+        clipped, finite = clipped_if_finite(action, self._action_low, self._action_high)
+        if not finite:
             raise InvalidAction(f"{self.control_mode} action has NaN or infinite entries: "
                                 f"{action.tolist()}")
-        return np.minimum(np.maximum(action, self.action_space.low), self.action_space.high)
+        return clipped
 
     # ----------------------------------------------------------------- control
     def _tool_world(self) -> np.ndarray:
