@@ -74,7 +74,7 @@ def main() -> None:
     # costs, not what this shared machine's neighbours cost in one run
     runs = [[ik_step_ms(ik) for _, ik in rows] for _ in range(REPEATS)]
     timings = [(label, min(run[i] for run in runs)) for i, (label, _) in enumerate(rows)]
-    print(f"| IK (mink + daqp), per control step | median ms, best of {REPEATS} | vs reference "
+    print(f"| IK (mink tasks and limits), per control step | median ms, best of {REPEATS} | vs reference "
           "| target |")
     print("| --- | ---: | ---: | ---: |")
     for label, ms in timings:
