@@ -175,6 +175,47 @@ def test_clearance_rows_are_minks_collision_rows(ik) -> None:
     assert constrained >= 40  # the configurations did bring pairs within reach
 
 
+_PAD_UNDER = """
+<mujoco>
+  <option timestep="0.002"/>
+  <worldbody>
+    <geom name="pad" type="box" size="0.02 0.003 0.01" euler="90 0 0"/>
+    <body name="load" pos="0 0 {z}">
+      <freejoint/>
+      {geoms}
+    </body>
+  </worldbody>
+</mujoco>"""
+_ROOF = ('<geom type="box" size="0.03 0.02 0.002" pos="0 0.0141 -0.0141" euler="-45 0 0" '
+         'mass="0.1"/><geom type="box" size="0.03 0.02 0.002" pos="0 -0.0141 -0.0141" '
+         'euler="45 0 0" mass="0.1"/>')
+_SLAB = '<geom type="box" size="0.03 0.03 0.002" mass="0.2"/>'
+
+
+@pytest.mark.parametrize("geoms, z, normals_over_weight", [(_SLAB, 0.006, 1.0),
+                                                           (_ROOF, 0.02, np.sqrt(2))])
+def test_pad_squeeze_counts_what_the_pad_presses(geoms, z, normals_over_weight) -> None:
+    """A 0.2 kg load resting on a pad (its face normal up) is squeezed by its weight, whether
+    it lies flat or straddles the pad's edges on two pieces at ±45° — where the contacts'
+    normal forces add up to √2 times the weight (a glass stem's convex pieces do this)."""
+    from transgrasp_env.control.pad_squeeze import PadSqueeze
+
+    model = mujoco.MjModel.from_xml_string(_PAD_UNDER.format(z=z, geoms=geoms))
+    data = mujoco.MjData(model)
+    for _ in range(1500):
+        mujoco.mj_step(model, data)
+    assert np.abs(data.qvel).max() < 1e-6  # at rest
+    owner = np.where(model.geom_bodyid == model.body("load").id, 0, -1)
+    squeeze = PadSqueeze(model, np.array([model.geom("pad").id]), owner, 1).at(model, data)
+    weight = 0.2 * 9.81
+    assert squeeze.shape == (1, 1) and squeeze[0, 0] == pytest.approx(weight, rel=1e-3)
+    wrench, normals = np.zeros(6), 0.0
+    for i in range(data.ncon):
+        mujoco.mj_contactForce(model, data, i, wrench)
+        normals += wrench[0]
+    assert normals == pytest.approx(normals_over_weight * weight, rel=1e-2)
+
+
 def test_gripper_opening_spans_the_pr2s_and_inverts(ik) -> None:
     gripper = Gripper(ik.model)
     assert 0.085 <= gripper.max_opening <= 0.095

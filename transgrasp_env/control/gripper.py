@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from transgrasp_env.control.pad_squeeze import PadSqueeze
 from transgrasp_env.pr2.names import Side, gripper_actuator, gripper_finger_joint
 
 FINGER_JOINT_SUFFIXES = ("gripper_l_finger_joint", "gripper_r_finger_joint",
@@ -29,6 +30,7 @@ class Gripper:
         self._angles, self._openings = self._opening_table(model, prefix)
         self._default_forcerange = model.actuator_forcerange[self.actuator].copy()
         self._last_command = (np.nan, np.nan)  # (opening, its finger angle): commands repeat
+        self._squeeze: dict[int, PadSqueeze] = {}  # per body pressed on
 
     @staticmethod
     def _opening_table(model: mujoco.MjModel, prefix: str) -> tuple[np.ndarray, np.ndarray]:
@@ -82,15 +84,9 @@ class Gripper:
 
     def pad_forces(self, model: mujoco.MjModel, data: mujoco.MjData, body: int
                    ) -> np.ndarray:
-        """Normal force (N) each pad exerts on `body`: (left, right)."""
-        forces = np.zeros(2)
-        wrench = np.zeros(6)
-        for i in range(data.ncon):
-            contact = data.contact[i]
-            for k, pad in enumerate(self.pads):
-                other = contact.geom2 if contact.geom1 == pad else (
-                    contact.geom1 if contact.geom2 == pad else -1)
-                if other >= 0 and model.geom_bodyid[other] == body:
-                    mujoco.mj_contactForce(model, data, i, wrench)
-                    forces[k] += wrench[0]
-        return forces
+        """Squeeze (N) each pad exerts on `body`: (left, right) — see `PadSqueeze`."""
+        squeeze = self._squeeze.get(body)
+        if squeeze is None:
+            owner = np.where(model.geom_bodyid == body, 0, -1)
+            squeeze = self._squeeze[body] = PadSqueeze(model, self.pads, owner, 1)
+        return squeeze.at(model, data)[0]

@@ -52,7 +52,7 @@ adds the object poses and renders nothing.
 | `object_names`, `object_kinds`, `optical_classes` | per object: scene name, library name, `glass` / `absorber` / `specular` / `diffuse` |
 | `object_poses` | (N, 4, 4) base-frame poses |
 | `object_ids` | rgbd only: (H, W) int16, index of the object seen at each pixel, −1 = none |
-| `lift_height`, `pad_forces` | target's bottom above the table (m); the controlled pads' normal forces on it (N) |
+| `lift_height`, `pad_forces` | target's bottom above the table (m); the controlled pads' squeeze on it (N): each pad's net contact force along its face normal |
 | `scene_seed` | the seed the scene was built from |
 | `grasp` | grasp_pose only: the sequence's outcome (`attempted`, `success`, `stage`, `reason`, `detail`, `broken`, `peak_squeeze`, `knocked_over`, `duration`) |
 | `frames` | with `reset(options={"record_frames": True})` and `render_mode="rgb_array"`: rendered frames of the step, one per control step (40 ms) |
@@ -123,11 +123,12 @@ from gymnasium.error import ResetNeeded
 
 from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper
+from transgrasp_env.control.gripper import PAD_SUFFIXES
+from transgrasp_env.control.pad_squeeze import PadSqueeze
 from transgrasp_env.envs.action_check import clipped_if_finite
 from transgrasp_env.envs.base_frame import poses_in_base
 from transgrasp_env.envs.ee_target import advance_target
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
-from transgrasp_env.envs.pad_contacts import PadContacts
 from transgrasp_env.errors import PlacementError, TransGraspError
 from transgrasp_env.objects import THESIS_OBJECTS
 from transgrasp_env.pr2.model import load_pr2
@@ -147,6 +148,7 @@ CONTROL_MODES = ("ee_delta", "joint_pos", "grasp_pose")
 REWARD_TYPES = ("sparse", "dense")
 GRASP_POSITION_LOW = (0.0, -1.5, 0.0)
 GRASP_POSITION_HIGH = (2.0, 1.5, 2.0)
+PAD_SIDES = ("r_", "l_")  # the env's (n_objects, 4) pad forces: r left, r right, l left, l right
 _OPTICAL_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # camera pose columns, MuJoCo -> optical
 
 
@@ -314,8 +316,10 @@ class PR2GlassGraspEnv(gym.Env):
             self.scene = scene
             model = scene.model
             self._gripper = Gripper(model, self.side)
-            self._pads = PadContacts(scene)
-            own = [i for i, s in enumerate(PadContacts.SIDES) if s[0] == self.side[0]][0]
+            pads = [model.geom(side + suffix).id
+                    for side in PAD_SIDES for suffix in PAD_SUFFIXES]
+            self._pads = PadSqueeze(model, np.array(pads), scene.geom_object, len(scene.objects))
+            own = PAD_SIDES.index(self.side[0] + "_")
             self._own_pads = np.arange(2 * own, 2 * own + 2)
             self._site = model.site(tool_frame(self.side)).id
             self._base = model.body(BASE_BODY).id
@@ -453,7 +457,7 @@ class PR2GlassGraspEnv(gym.Env):
         if self.data.ncon == 0:  # most steps nothing touches at all (resting objects sleep)
             self._forces = self._no_forces
             return
-        self._forces = self._pads.forces(self.scene.model, self.data)
+        self._forces = self._pads.at(self.scene.model, self.data)
         if self._forces.any():
             self._broken |= self._forces.max(axis=1) > self._break_force
 
