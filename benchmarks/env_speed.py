@@ -1,8 +1,8 @@
 """Gymnasium env steps per second, beside the raw physics of the same scene in the same run.
 
 Run: python benchmarks/env_speed.py [--steps N] [--rounds R] [--rgbd-steps M] [--seed S]
-Prints markdown tables. One env step is one 40 ms control step (25 Hz): 5 physics steps
-of 8 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
+Prints markdown tables. One env step is one 40 ms control step (25 Hz): 4 physics steps
+of 10 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
 frame for rgbd). Random actions from the action space; resets are not timed.
 Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s at 640x480.
 A shared machine's speed swings by up to 2x within minutes, so the state modes run in R

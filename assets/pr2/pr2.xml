@@ -477,14 +477,14 @@
     <position name="r_upper_arm_roll" joint="r_upper_arm_roll_joint" class="pr2" kp="600" inheritrange="1" />
     <position name="r_elbow_flex" joint="r_elbow_flex_joint" class="pr2" kp="600" inheritrange="1" />
     <position name="r_forearm_roll" joint="r_forearm_roll_joint" class="pr2" kp="150" ctrlrange="-6.283185 6.283185" />
-    <position name="r_wrist_flex" joint="r_wrist_flex_joint" class="pr2" kp="150" inheritrange="1" />
+    <position name="r_wrist_flex" joint="r_wrist_flex_joint" class="pr2" kp="110" inheritrange="1" />
     <position name="r_wrist_roll" joint="r_wrist_roll_joint" class="pr2" kp="60" ctrlrange="-6.283185 6.283185" />
     <position name="l_shoulder_pan" joint="l_shoulder_pan_joint" class="pr2" kp="1200" inheritrange="1" />
     <position name="l_shoulder_lift" joint="l_shoulder_lift_joint" class="pr2" kp="1200" inheritrange="1" />
     <position name="l_upper_arm_roll" joint="l_upper_arm_roll_joint" class="pr2" kp="600" inheritrange="1" />
     <position name="l_elbow_flex" joint="l_elbow_flex_joint" class="pr2" kp="600" inheritrange="1" />
     <position name="l_forearm_roll" joint="l_forearm_roll_joint" class="pr2" kp="150" ctrlrange="-6.283185 6.283185" />
-    <position name="l_wrist_flex" joint="l_wrist_flex_joint" class="pr2" kp="150" inheritrange="1" />
+    <position name="l_wrist_flex" joint="l_wrist_flex_joint" class="pr2" kp="110" inheritrange="1" />
     <position name="l_wrist_roll" joint="l_wrist_roll_joint" class="pr2" kp="60" ctrlrange="-6.283185 6.283185" />
     <position name="r_gripper" joint="r_gripper_l_finger_joint" class="pr2" kp="40" ctrlrange="0 0.548" forcerange="-6 6" />
     <position name="l_gripper" joint="l_gripper_l_finger_joint" class="pr2" kp="40" ctrlrange="0 0.548" forcerange="-6 6" />

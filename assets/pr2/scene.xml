@@ -6,7 +6,7 @@
 
   <!-- Resting objects sleep until something touches them: a table of glassware then costs
        about as much to step as the robot alone. -->
-  <option timestep="0.008" integrator="implicitfast" cone="elliptic" impratio="10">
+  <option timestep="0.01" integrator="implicitfast" cone="elliptic" impratio="10">
     <flag sleep="enable"/>
   </option>
 

@@ -34,8 +34,9 @@ PITCHES = np.radians([0, 20, 40])  # approach tilted down: keeps the forearm off
 
 SAFE_ABOVE_OBJECTS = 0.08  # m: the arm comes in this far above the tallest object
 TRANSIT_SPEED = 0.12  # m/s of the tool frame between waypoints
-APPROACH_SPEED = 0.05  # m/s into the grasp and up with the object: the arm lags its command,
-# and slower it cuts the corner less (at 8 cm/s a pad clipped a test tube and tipped it over)
+APPROACH_SPEED = 0.04  # m/s into the grasp and up with the object: the arm lags its command,
+# and slower it cuts the corner less (at 8 cm/s with 8 ms physics steps, and at 5 cm/s with
+# 10 ms, a pad clipped the thin test tube of env seed 1 and tipped it over)
 SETTLE_STEPS = 60  # extra IK steps allowed at a path's end to converge onto its last pose
 CLEARANCE_SLACK = 0.5  # a planned trajectory may use up to half of each clearance, no more
 

@@ -69,7 +69,7 @@ press on the target, `h` its lift height (m).
 ## Episode end
 
 `terminated`: success, or a glass object broken (a pad pressing beyond the object's break
-force, checked after every 8 ms physics step). `truncated`: `max_episode_steps=250`
+force, checked after every 10 ms physics step). `truncated`: `max_episode_steps=250`
 (10 s at the 25 Hz control rate) from the registration. In `grasp_pose` mode a failed
 attempt does not end the episode; the next action tries again from where the arm is.
 
@@ -102,7 +102,7 @@ context inherited through `fork` hangs).
 
 ## Version history
 
-* v0: initial release (25 Hz control, 5 physics steps of 8 ms a control step; objects
+* v0: initial release (25 Hz control, 4 physics steps of 10 ms a control step; objects
   settled at reset; not yet published, so these changes before release kept the version).
 """
 
@@ -140,7 +140,7 @@ OVERVIEW_CAMERA = "overview"
 BASE_BODY = "base_footprint"
 SCENE_DRAWS = 20  # scene seeds drawn at a reset before giving up on the scene options
 SETTLE_LIMIT = 1.0  # s of simulated time at most for the objects to come to rest at reset
-CONTROL_DT = 0.04  # s: 25 Hz, 5 physics steps of 8 ms
+CONTROL_DT = 0.04  # s: 25 Hz, 4 physics steps of 10 ms
 LIFTED = 0.10  # m of the target's bottom above the table for success
 HELD_FORCE = 0.1  # N each pad presses on the target for it to count as held
 OBS_MODES = ("rgbd", "state")

@@ -43,13 +43,15 @@ BASE_JOINT_AXES = (("slide", "1 0 0"), ("slide", "0 1 0"), ("hinge", "0 0 1"))
 FINGER_ANGLE_MAX = 0.548  # rad, r_gripper_l_finger_joint upper limit in the URDF
 
 # Position-servo stiffness per actuated joint (N/m or Nm/rad); damping is critical
-# (dampratio 1). Forces stay within the URDF's effort limits (actuatorfrcrange).
+# (dampratio 1). Forces stay within the URDF's effort limits (actuatorfrcrange). The wrist
+# flex is the stiffest servo for its inertia: at 110 its step response at the 10 ms timestep
+# matches a 5 ms step within 4 % (at 150, 7 %: tests/test_pr2.py).
 SERVO_KP = {
     "base_x_joint": 40000.0, "base_y_joint": 40000.0, "base_yaw_joint": 8000.0,
     "torso_lift_joint": 40000.0, "head_pan_joint": 40.0, "head_tilt_joint": 60.0,
     "laser_tilt_mount_joint": 5.0,
     "shoulder_pan_joint": 1200.0, "shoulder_lift_joint": 1200.0, "upper_arm_roll_joint": 600.0,
-    "elbow_flex_joint": 600.0, "forearm_roll_joint": 150.0, "wrist_flex_joint": 150.0,
+    "elbow_flex_joint": 600.0, "forearm_roll_joint": 150.0, "wrist_flex_joint": 110.0,
     "wrist_roll_joint": 60.0,
 }
 GRIPPER_KP = 40.0
