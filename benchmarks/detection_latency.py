@@ -20,7 +20,7 @@ import transgrasp_env  # noqa: E402,F401  (before mujoco)
 import mujoco  # noqa: E402
 from perception import detect  # noqa: E402
 from transgrasp_env import build_scene  # noqa: E402
-from transgrasp_env.experiments.detection_eval import EVAL_METHODS, glass_models  # noqa: E402
+from transgrasp.experiments.detection_eval import EVAL_METHODS, glass_models  # noqa: E402
 from transgrasp_env.sensors import KinectSensor  # noqa: E402
 
 TARGET_MS = 100.0

@@ -29,7 +29,7 @@ from transgrasp_env.envs.pr2_glass_grasp_v0 import CONTROL_DT
 
 STATE_TARGET = 2_000
 RGBD_TARGET = 25
-PARTS = {"controller": "_command", "physics": "_physics_step", "observation": "_observe"}
+PARTS = ("controller", "physics", "observation")
 
 
 class RestingPhysics:
@@ -77,9 +77,10 @@ class EnvRun:
         return len(times) / sum(times), 1.0 / float(np.median(times))
 
     def parts(self, steps: int) -> dict[str, float]:
-        """Mean ms per step in the controller, the physics steps and the observation."""
+        """Mean ms per step in the controller (the control mode's own work: IK, targets), the
+        physics steps and the observation."""
         unwrapped = self.env.unwrapped
-        totals = dict.fromkeys(PARTS, 0.0)
+        totals = {"apply": 0.0, "physics": 0.0, "observation": 0.0}
 
         def timed(name, method):
             def wrapper(*args):
@@ -89,13 +90,16 @@ class EnvRun:
                 return out
             return wrapper
 
-        for name, attribute in PARTS.items():
-            setattr(unwrapped, attribute, timed(name, getattr(unwrapped, attribute)))
+        patched = ((unwrapped.controller, "apply", "apply"), (unwrapped, "physics_step", "physics"),
+                   (unwrapped, "_observe", "observation"))
+        for owner, attribute, name in patched:
+            setattr(owner, attribute, timed(name, getattr(owner, attribute)))
         for _ in range(steps):
             self._step()
-        for attribute in PARTS.values():
-            delattr(unwrapped, attribute)  # back to the class's methods
-        return {name: 1e3 * total / steps for name, total in totals.items()}
+        for owner, attribute, _ in patched:
+            delattr(owner, attribute)  # back to the class's methods
+        totals["controller"] = totals.pop("apply") - totals["physics"]
+        return {name: 1e3 * totals[name] / steps for name in PARTS}
 
     def close(self) -> None:
         self.env.close()

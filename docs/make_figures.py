@@ -18,7 +18,7 @@ import numpy as np
 
 from perception import detect, overlay_picture
 from transgrasp_env import build_scene
-from transgrasp_env.experiments.detection_eval import (EVAL_METHODS, DetectionEvalConfig,
+from transgrasp.experiments.detection_eval import (EVAL_METHODS, DetectionEvalConfig,
                                                        eval_frame, glass_models)
 from transgrasp_env.sensors import KinectSensor
 from transgrasp_env.control import run_grasp

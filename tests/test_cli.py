@@ -7,7 +7,7 @@ import json
 import imageio.v3 as iio
 import numpy as np
 
-from transgrasp_env.cli import main
+from transgrasp.cli import main
 
 
 def test_scene_command_writes_pictures_and_a_summary(tmp_path, capsys) -> None:

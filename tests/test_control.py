@@ -7,13 +7,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from transgrasp_env import build_scene
+import mink
+
+from transgrasp_env import Table, build_scene
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
-from transgrasp_env.control import ArmIK, Gripper, GraspSequence, look_at, run_grasp
+from transgrasp_env.control import (MAX_OBSTACLES, ArmIK, Gripper, GraspSequence, Obstacle,
+                                    look_at, run_grasp)
+from transgrasp_env.control.arm_model import arm_model, home_configuration, obstacle_geom
 from transgrasp_env.control.grasp_planner import side_grasp_pose
-from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, pose_error
+from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE
 from transgrasp_env.objects import ObjectDefinitionError, load_object
-from transgrasp_env.pr2.names import HEAD_CAMERA
+from transgrasp_env.poses import pose_error, site_pose
+from transgrasp_env.pr2.model import bare_pr2, joint_max_velocity
+from transgrasp_env.pr2.names import HEAD_CAMERA, arm_joints
 
 
 @pytest.fixture(scope="module")
@@ -21,158 +27,100 @@ def ik() -> ArmIK:
     return ArmIK()
 
 
-def _home(model: mujoco.MjModel) -> np.ndarray:
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    return data.qpos.copy()
+@pytest.fixture(scope="module")
+def robot() -> mujoco.MjModel:
+    return bare_pr2()
 
 
-@pytest.mark.parametrize("position, yaw", [((0.55, -0.2, 0.85), -0.3), ((0.7, 0.0, 0.9), 0.0),
-                                           ((0.5, -0.35, 1.0), -0.6)])
-def test_ik_reaches_reachable_targets_within_1mm_and_1deg(ik, position, yaw) -> None:
+@pytest.mark.parametrize("side, position, yaw", [
+    ("right", (0.55, -0.2, 0.85), -0.3), ("right", (0.7, 0.0, 0.9), 0.0),
+    ("right", (0.5, -0.35, 1.0), -0.6), ("left", (0.55, 0.25, 0.85), 0.3)])
+def test_ik_reaches_reachable_targets_within_1mm_and_1deg(side, position, yaw) -> None:
+    ik = ArmIK(side)
     target = side_grasp_pose(np.array(position), yaw)
-    solution = ik.solve(_home(ik.model), target)
+    solution = ik.solve(home_configuration(side), target)
     assert solution.reached
-    position_error, orientation_error = pose_error(ik.tool_pose(solution.qpos), target)
+    position_error, orientation_error = pose_error(ik.tool_pose(solution.q), target)
     assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
 
 
 def test_an_unreachable_target_is_reported_not_approximated(ik) -> None:
-    solution = ik.solve(_home(ik.model), side_grasp_pose(np.array([1.6, 0.0, 0.85]), 0.0))
+    solution = ik.solve(home_configuration(), side_grasp_pose(np.array([1.6, 0.0, 0.85]), 0.0))
     assert not solution.reached
     assert solution.position_error > 0.3
 
 
-def test_ik_moves_only_the_torso_and_the_chosen_arm(ik) -> None:
-    home = _home(ik.model)
-    moved = ik.solve(home, side_grasp_pose(np.array([0.6, -0.2, 0.9]), -0.3)).qpos
-    changed = np.flatnonzero(np.abs(moved - home) > 1e-9)
-    assert set(changed) <= set(ik.joint_qpos_addresses) and len(changed) >= 4
-
-
-def _random_configurations(ik: ArmIK, count: int, seed: int = 0):
-    """Configurations of the IK's joints drawn over their ranges, the rest at home."""
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        q = ik.model.key("home").qpos.copy()
-        for dof in ik.bounds.dofs:
-            joint = ik.model.joint(int(ik.model.dof_jntid[dof]))
-            low, high = joint.range if joint.limited[0] else (-3.0, 3.0)
-            q[joint.qposadr[0]] = rng.uniform(low, high)
-        yield q
-
-
-def test_joint_bounds_are_minks_joint_and_velocity_limits(ik) -> None:
-    """The box bounds give each moving joint exactly the tightest of mink's limit rows."""
-    import mink
-
-    rows = [mink.ConfigurationLimit(ik.model), mink.VelocityLimit(ik.model, ik.bounds.velocities)]
-    dofs = ik.bounds.dofs
-    for q in _random_configurations(ik, 20):
-        ik.configuration.update(q)
-        upper, lower = np.full(ik.model.nv, np.inf), np.full(ik.model.nv, -np.inf)
-        for limit in rows:
-            G, h = limit.compute_qp_inequalities(ik.configuration, ik.dt)
-            for g, bound in zip(G, h):
-                dof = int(np.flatnonzero(g)[0])
-                if g[dof] > 0:
-                    upper[dof] = min(upper[dof], bound)
-                else:
-                    lower[dof] = max(lower[dof], -bound)
-        box_lower, box_upper = ik.bounds.at(q, ik.dt)
-        np.testing.assert_allclose(box_upper, upper[dofs], atol=1e-12)
-        np.testing.assert_allclose(box_lower, lower[dofs], atol=1e-12)
-
-
-def _target_near(pose: np.ndarray, rng: np.random.Generator, scale: float) -> np.ndarray:
-    """`pose` moved by a random twist of about `scale` (m and rad)."""
-    import mink
-
-    twist = rng.normal(size=6) * scale
-    return (mink.SE3.from_matrix(pose) @ mink.SE3.exp(twist)).as_matrix()
-
-
-def test_qp_objective_is_minks_over_the_moving_joints(ik) -> None:
-    """The compiled objective equals mink's QP over the moving joints: far targets, and
-    targets near the tool frame (an ee_delta step's), down to mink's small-angle branch."""
-    import mink
-
-    rng = np.random.default_rng(3)
-    far = side_grasp_pose(np.array([0.6, -0.2, 0.85]), -0.3)
-    cases = 0
-    for q in _random_configurations(ik, 10):
-        ik.configuration.update(q)
-        tool = ik.tool_pose()
-        for target in (far, *(_target_near(tool, rng, s) for s in (0.05, 1e-3, 1e-6, 1e-9))):
-            for move_torso in (True, False):
-                columns = ik._active[move_torso]
-                ik.frame_task.set_target(mink.SE3.from_matrix(target))
-                problem = mink.build_ik(ik.configuration, [ik.frame_task, ik.posture_task],
-                                        ik.dt, limits=[])
-                H, c = ik.objective.at(ik.model, ik.configuration.data, target, columns)
-                P = problem.P[np.ix_(columns, columns)]
-                # mink's closed forms cancel at small angles (≈ 1e-14 here): scale-relative
-                np.testing.assert_allclose(H, P, rtol=1e-10, atol=1e-12 * np.abs(P).max())
-                # c carries the pose error, known to ~1e-16 m at ~1 m from the origin
-                np.testing.assert_allclose(c, problem.q[columns], rtol=1e-9, atol=1e-14)
-                cases += 1
-    assert cases == 100
-
-
-def test_box_qp_solves_the_bounded_qp_daqp_solves() -> None:
-    """The compiled box solver (the IK's QP when no clearance row is in reach): bounds hold
-    exactly, the KKT conditions hold, and it agrees with daqp within daqp's tolerance."""
-    from transgrasp_env.control.ik_problem import box_qp, solve_with_daqp
-
+def test_the_arm_model_moves_the_tool_as_the_whole_robot_does(ik, robot) -> None:
+    """The IK's model is the PR2 cut down to torso + arm: at any configuration of those
+    joints its tool frame is where the full robot's is."""
+    assert ik.joints == ("torso_lift_joint", *arm_joints("right")) and ik.model.nv == 8
+    data = mujoco.MjData(robot)
     rng = np.random.default_rng(0)
-    held_bounds = 0
-    for _ in range(500):
-        n = int(rng.integers(1, 9))
-        A = rng.normal(size=(n + 3, n))
-        H = A.T @ A + 1e-3 * np.eye(n)
-        f = rng.normal(size=n) * rng.choice([1e-4, 1e-2, 1.0])
-        lower = -rng.uniform(0, 1, n) * rng.choice([1e-3, 1e-1, 1.0])
-        upper = rng.uniform(0, 1, n) * rng.choice([1e-3, 1e-1, 1.0])
-        if rng.uniform() < 0.2:  # a box without the origin (a joint beyond its limit)
-            shift = rng.normal(size=n) * 0.5
-            lower, upper = lower + shift, upper + shift
-        x, solved = box_qp(H, f, lower, upper)
-        assert solved
-        assert np.all(x >= lower) and np.all(x <= upper)
-        gradient = H @ x + f
-        free = (x > lower) & (x < upper)
-        assert np.all(np.abs(gradient[free]) <= 1e-9 * (1 + np.abs(f).max()))
-        assert np.all(gradient[x == lower] >= -1e-9) and np.all(gradient[x == upper] <= 1e-9)
-        held_bounds += int((~free).sum())
-        reference = solve_with_daqp(H, f, None, None, lower, upper)
-        np.testing.assert_allclose(x, reference, atol=1e-5)  # daqp: primal_tol 1e-6
-    assert held_bounds > 500
-    _, solved = box_qp(np.eye(2), np.zeros(2), np.array([0.0, 1.0]), np.array([1.0, 0.5]))
-    assert not solved  # an empty box goes to daqp, which reports it
+    for _ in range(20):
+        q = home_configuration() + rng.uniform(-0.5, 0.5, 8) * [0.2, 1, 1, 1, 1, 1, 1, 1]
+        q = np.clip(q, ik.model.jnt_range[:, 0], np.where(ik.model.jnt_limited,
+                                                          ik.model.jnt_range[:, 1], np.inf))
+        data.qpos[:] = robot.key("home").qpos
+        data.qpos[ik.robot_qpos_addresses] = q
+        mujoco.mj_kinematics(robot, data)
+        np.testing.assert_allclose(ik.tool_pose(q), site_pose(data, "r_gripper_tool_frame"),
+                                   atol=1e-9)
+    np.testing.assert_array_equal(ik.from_robot(data.qpos), q)
 
 
-def test_clearance_rows_are_minks_collision_rows(ik) -> None:
-    """Every pair mink's limits constrain gets the same row over the moving joints; the
-    pairs skipped as out of reach are those mink leaves at zero."""
-    obstacles = ((0.62, -0.1, 0.04, 0.9), (0.5, -0.3, 0.03, 0.95))
-    near_ik = ArmIK(obstacles=obstacles)
-    columns = near_ik._active[True]
-    constrained = 0
-    for q in _random_configurations(near_ik, 40, seed=1):
-        near_ik.configuration.update(q)
-        rows = [limit.compute_qp_inequalities(near_ik.configuration, near_ik.dt)
-                for limit in near_ik.limits]
-        G_mink = np.vstack([r.G for r in rows])
-        h_mink = np.concatenate([r.h for r in rows])
-        kept = np.isfinite(h_mink)
-        G, h = near_ik.clearances.at(near_ik.configuration.data, near_ik.dt, columns)
-        if G is None:
-            assert not kept.any()
-            continue
-        constrained += len(h)
-        np.testing.assert_allclose(G, G_mink[kept][:, columns], atol=1e-12)
-        np.testing.assert_allclose(h, h_mink[kept], rtol=1e-12)
-    assert constrained >= 40  # the configurations did bring pairs within reach
+def test_holding_the_torso_moves_the_arm_only(ik) -> None:
+    start = home_configuration()
+    target = side_grasp_pose(np.array([0.6, -0.2, 0.8]), -0.3)
+    held = ik.solve(start, target, move_torso=False)
+    free = ik.solve(start, target, move_torso=True)
+    assert held.q[0] == pytest.approx(start[0], abs=1e-9)
+    assert abs(free.q[0] - start[0]) > 1e-4  # the torso does take part when let
+
+
+def test_each_ik_keeps_clear_of_its_own_obstacles() -> None:
+    """Obstacles are placed in each IK's own copy of the one compiled arm model: an IK
+    planned around an object measures its clearance from it; another IK, and the shared
+    model, are untouched."""
+    target = side_grasp_pose(np.array([0.62, -0.2, 0.95]), 0.0)
+    free = ArmIK()
+    reached = free.solve(home_configuration(), target)
+    assert reached.reached
+    # a cylinder right where the free solution puts the wrist
+    wrist = free.configuration.data.body("r_wrist_roll_link").xpos
+    blocked = ArmIK(obstacles=[Obstacle(float(wrist[0]), float(wrist[1]), 0.03, 1.2)])
+    assert blocked.clearance_violation(reached.q) > free.clearance_violation(reached.q) + 0.02
+    assert not blocked.solve(home_configuration(), target).reached
+    parked = arm_model("right").geom_pos[arm_model("right").geom(obstacle_geom(0)).id]
+    assert parked[2] < -5  # the shared model's obstacles stay parked
+    with pytest.raises(ValueError, match="at most"):
+        ArmIK(obstacles=[Obstacle(0.8, 0.0, 0.02, 0.9)] * (MAX_OBSTACLES + 1))
+
+
+def test_a_grasp_inside_the_table_is_not_planned(ik) -> None:
+    """The IK's linearised clearances can let a link slip into the table; the planner
+    measures every configuration and refuses the path."""
+    from transgrasp_env.control.grasp_planner import plan_waypoints
+    from transgrasp_env.objects import Grasp
+
+    table = Table()
+    inside = side_grasp_pose(np.array([0.6, -0.2, table.height - 0.01]), -0.3, np.radians(40))
+    solution = ik.solve(home_configuration(), inside)
+    assert ik.clearance_violation(solution.q) > 0.01  # the wrist is in the table top
+    grasp = Grasp(name="low", height=0.0, opening=0.08)
+    assert plan_waypoints(ik, home_configuration(), "x", grasp, inside, table.height + 0.2) is None
+    above = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(40))
+    plan = plan_waypoints(ik, home_configuration(), "x", grasp, above, table.height + 0.2)
+    assert plan is not None and len(plan.approach) > 10
+
+
+def test_joint_velocity_limits_are_the_urdfs(ik) -> None:
+    from transgrasp_env.pr2.derive import urdf_joint_velocities
+
+    urdf = urdf_joint_velocities()
+    velocity = next(limit for limit in ik.limits if isinstance(limit, mink.VelocityLimit))
+    for joint in ik.joints:
+        assert joint_max_velocity(ik.model, joint) == pytest.approx(urdf[joint])
+    np.testing.assert_allclose(velocity.limit, [urdf[j] for j in ik.joints])
 
 
 _PAD_UNDER = """
@@ -216,19 +164,19 @@ def test_pad_squeeze_counts_what_the_pad_presses(geoms, z, normals_over_weight) 
     assert normals == pytest.approx(normals_over_weight * weight, rel=1e-2)
 
 
-def test_gripper_opening_spans_the_pr2s_and_inverts(ik) -> None:
-    gripper = Gripper(ik.model)
+def test_gripper_opening_spans_the_pr2s_and_inverts(robot) -> None:
+    gripper = Gripper(robot)
     assert 0.085 <= gripper.max_opening <= 0.095
     for opening in (0.01, 0.04, 0.08):
-        data = mujoco.MjData(ik.model)
+        data = mujoco.MjData(robot)
         data.qpos[gripper.finger_qpos] = gripper.angle_for(opening)
         assert gripper.opening(data) == pytest.approx(opening, abs=1e-4)
     with pytest.raises(ValueError, match="opening"):
         gripper.angle_for(0.2)
 
 
-def test_head_look_at_centres_the_point(ik) -> None:
-    model = ik.model
+def test_head_look_at_centres_the_point(robot) -> None:
+    model = robot
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     target = np.array([0.8, -0.3, 0.75])
@@ -294,7 +242,7 @@ def test_squeezing_past_the_break_force_breaks_the_glass(tmp_path) -> None:
 
 
 def test_grasp_experiment_counts_add_up_and_resume(tmp_path) -> None:
-    from transgrasp_env.experiments.grasp_eval import GraspEvalConfig, run_grasp_eval
+    from transgrasp.experiments.grasp_eval import GraspEvalConfig, run_grasp_eval
 
     out = tmp_path / "grasp.json"
     summary = run_grasp_eval(GraspEvalConfig(scenes=1, seed_start=301), out)

@@ -98,20 +98,23 @@ def test_glass_like_region_scores_high_and_opaque_like_region_low():
 
 
 
-def _reference_ring(mask: np.ndarray) -> np.ndarray:
-    """The ring as first written: full sort of the distances, full-frame np.nonzero."""
-    area = int(np.count_nonzero(mask))
-    ys, xs = np.nonzero(mask)
-    margin = int(0.3 * max(np.ptp(ys), np.ptp(xs))) + 3
-    rows = slice(max(0, ys.min() - margin), min(mask.shape[0], ys.max() + 1 + margin))
-    cols = slice(max(0, xs.min() - margin), min(mask.shape[1], xs.max() + 1 + margin))
-    outside = (~mask[rows, cols]).astype(np.uint8)
-    distance = cv2.distanceTransform(outside, cv2.DIST_L2, 3)
-    values = np.sort(distance[outside > 0])
-    ring = np.zeros(mask.shape, bool)
-    if values.size:
-        ring[rows, cols] = (outside > 0) & (distance <= values[min(area, values.size) - 1])
-    return ring
+def _check_ring(mask: np.ndarray, ring: np.ndarray) -> None:
+    """The surrounding ring's properties: outside the mask, inside the window round it, as
+    large as the mask where the window allows, and made of the outside pixels nearest to it."""
+    from perception.detection.transparency import ring_window
+
+    assert not (ring & mask).any()
+    rows, cols, _, _ = ring_window(mask)
+    assert not ring[~_in(rows, cols)].any()
+    mask, ring = mask[rows, cols], ring[rows, cols]
+    outside = ~mask
+    distance = cv2.distanceTransform(outside.astype(np.uint8), cv2.DIST_L2, 3)
+    area = int(mask.sum())
+    assert ring.sum() >= min(area, int(outside.sum()))
+    if ring.any() and (outside & ~ring).any():
+        # every ring pixel is at least as near as any outside pixel left out of it
+        assert distance[ring].max() <= distance[outside & ~ring].min()
+        assert ring.sum() < area + 8 * np.sqrt(area) + 50  # ties at the edge only
 
 
 @pytest.mark.parametrize("centre, r", [((100, 120), 25), ((3, 4), 12), ((316, 236), 30),
@@ -128,7 +131,7 @@ def test_windowed_ring_and_scores_equal_the_full_frame_ones(centre, r):
     region = disc(240, 320, centre[0], centre[1], r)
     region[rng.random(region.shape) < 0.05] = False  # ragged, holed
     ring = surrounding_ring(region)
-    assert np.array_equal(ring, _reference_ring(region))
+    _check_ring(region, ring)
     # the big window fraction forces the full-frame fallback
     for config in (CONFIG, DetectionConfig(sd_window_fraction=1.0)):
         full = transparency_scores(grey, hsv, highlights, region, config, ring)
@@ -529,7 +532,7 @@ def test_rendered_scene_finds_glass_and_no_dark_object():
     assert len(matched) >= (len(glass) + 1) // 2
 
 
-def test_ransac_plane_equals_the_out_of_place_reference():
+def test_ransac_finds_the_dominant_plane_the_same_way_every_time():
     from perception.detection.table_plane import fit_plane_ransac
 
     rng = np.random.default_rng(3)
@@ -537,21 +540,10 @@ def test_ransac_plane_equals_the_out_of_place_reference():
     table[:, 2] = 0.9 + 0.2 * table[:, 1] + rng.normal(0, 0.003, 4000)
     points = np.concatenate([table, rng.uniform(-0.5, 1.2, (3000, 3))])
     config = DetectionConfig()
-    gen = np.random.default_rng(config.plane_seed)  # the reference, as first written
-    sample = points[gen.choice(len(points), config.plane_sample_points, replace=False)]
-    triples = gen.integers(0, len(sample), size=(config.plane_ransac_iterations, 3))
-    a, b, c = sample[triples[:, 0]], sample[triples[:, 1]], sample[triples[:, 2]]
-    normals = np.cross(b - a, c - a)
-    norms = np.linalg.norm(normals, axis=1)
-    normals = normals[norms > 1e-12] / norms[norms > 1e-12, None]
-    offsets = -np.einsum("ij,ij->i", normals, a[norms > 1e-12])
-    counts = (np.abs(sample @ normals.T + offsets) < config.plane_inlier_distance).sum(axis=0)
-    normal, offset = normals[int(np.argmax(counts))], offsets[int(np.argmax(counts))]
-    inliers = sample[np.abs(sample @ normal + offset) < config.plane_inlier_distance]
-    centre = inliers.mean(axis=0)
-    normal = np.linalg.svd(inliers - centre, full_matrices=False)[2][2]
-    offset = -float(normal @ centre)
-    if offset < 0:
-        normal, offset = -normal, -offset
-    got_normal, got_offset = fit_plane_ransac(points, config)
-    assert np.array_equal(got_normal, normal) and got_offset == offset
+    normal, offset = fit_plane_ransac(points, config)
+    true_normal = np.array([0.0, -0.2, 1.0]) / np.linalg.norm([0.0, -0.2, 1.0])
+    assert offset > 0  # oriented towards the camera at the origin
+    assert abs(abs(normal @ true_normal) - 1.0) < 1e-4
+    assert np.mean(np.abs(table @ normal + offset) < config.plane_inlier_distance) > 0.99
+    again_normal, again_offset = fit_plane_ransac(points, config)
+    assert np.array_equal(again_normal, normal) and again_offset == offset

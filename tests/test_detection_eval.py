@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from transgrasp_env.experiments import DetectionEvalConfig, match_candidates, run_detection_eval
+from transgrasp.experiments import DetectionEvalConfig, match_candidates, run_detection_eval
 
 
 def test_matching_is_one_to_one_and_names_errors_on_opaque_objects() -> None:

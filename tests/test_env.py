@@ -69,13 +69,21 @@ def test_rgbd_observation_holds_the_sensor_and_nothing_privileged() -> None:
     env.close()
 
 
+def _render_threads() -> set:
+    import threading  # the Kinect's render threads live as long as its renderers
+
+    return {t for t in threading.enumerate() if t.name.startswith("transgrasp-")}
+
+
 def test_state_observation_adds_object_poses_and_renders_nothing() -> None:
+    before = _render_threads()
     env = make(obs_mode="state")
     observation, info = env.reset(seed=5)
+    env.step(env.action_space.sample())
     assert "rgb" not in observation and "depth" not in observation
     assert observation["object_poses"].shape == (8, 4, 4)
     assert np.allclose(observation["target_pose"], info["object_poses"][info["target_index"]])
-    assert env.unwrapped._sensor is None
+    assert _render_threads() == before  # no Kinect was made
     env.close()
 
 
@@ -84,7 +92,8 @@ def test_episodes_start_with_the_objects_at_rest() -> None:
     env = make(obs_mode="state")
     observation, _ = env.reset(seed=3)
     unwrapped = env.unwrapped
-    assert not unwrapped.data.body_awake[unwrapped._bodies].any()
+    bodies = [unwrapped.scene.model.body(o.name).id for o in unwrapped.scene.objects]
+    assert not unwrapped.data.body_awake[bodies].any()
     assert 0 < unwrapped.data.time <= 1.0  # settled, within the limit
     hold = np.zeros(7, np.float32)
     hold[6] = 1.0  # the gripper stays open, as reset left it
@@ -194,21 +203,15 @@ def test_grasp_pose_action_round_trips() -> None:
 
 
 def test_render_modes_and_close_free_the_renderers() -> None:
-    import threading  # the Kinect's render threads end with the env
-
-    def render_threads() -> set[threading.Thread]:
-        return {t for t in threading.enumerate() if t.name.startswith("transgrasp-")}
-
-    before = render_threads()
+    before = _render_threads()
     env = make(render_mode="rgb_array")
     env.reset(seed=2)
     picture = env.render()
     assert picture.shape == (60, 80, 3) and picture.dtype == np.uint8 and picture.std() > 5
     env.step(env.action_space.sample())
-    assert env.unwrapped._renderer is not None and env.unwrapped._sensor is not None
+    assert len(_render_threads() - before) >= 2  # the Kinect's two render passes
     env.close()
-    assert env.unwrapped._renderer is None and env.unwrapped._sensor is None
-    assert render_threads() == before
+    assert _render_threads() == before
     depth_env = make(obs_mode="state", render_mode="depth_array")
     depth_env.reset(seed=2)
     depth = depth_env.render()
@@ -260,7 +263,7 @@ def test_make_vec(mode) -> None:
 
 
 def test_demo_command_writes_video_and_summary(tmp_path, capsys) -> None:
-    from transgrasp_env.cli import main
+    from transgrasp.cli import main
 
     out = tmp_path / "demo"
     assert main(["demo", "--seed", "1", "--out", str(out), "--width", "80", "--height", "60"]) == 0

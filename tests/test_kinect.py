@@ -161,27 +161,25 @@ def test_bad_sensor_settings_are_refused_with_a_clear_error(far_scenes) -> None:
 
 
 def test_leaving_out_the_skybox_never_changes_the_picture(far_scenes) -> None:
-    """The lit pass skips the skybox only when the floor fills the view; check from looking
-    down at the table up past the horizon."""
+    """The lit pass skips the skybox only when the floor fills the view: from looking down
+    at the table up past the horizon, a renderer that may skip it draws what one that never
+    does draws."""
     scene = far_scenes[0]
     data = mujoco.MjData(scene.model)
     scene.reset(data)
-    renderer = PassRenderer(scene.model, scene.model.camera(HEAD_CAMERA).id, *SMALL)
-    floor = renderer._floor
+    camera = scene.model.camera(HEAD_CAMERA).id
+    skipping = PassRenderer(scene.model, camera, *SMALL, skip_hidden_sky=True)
+    always_sky = PassRenderer(scene.model, camera, *SMALL, skip_hidden_sky=False)
     skipped = []
     try:
         for head_tilt in np.linspace(0.7, -0.4, 12):  # positive: looking down
             data.joint("head_tilt_joint").qpos[0] = head_tilt
             mujoco.mj_forward(scene.model, data)
-            skipped.append(not renderer._sky_in_view(data))
-            renderer._floor = floor
-            with_rule = renderer.render(data).rgb
-            renderer._floor = None  # never skip: the reference picture
-            assert renderer._sky_in_view(data)
-            always_sky = renderer.render(data).rgb
-            np.testing.assert_array_equal(with_rule, always_sky)
+            skipped.append(not skipping.sky_in_view(data))
+            np.testing.assert_array_equal(skipping.render(data).rgb, always_sky.render(data).rgb)
     finally:
-        renderer.close()
+        skipping.close()
+        always_sky.close()
     assert skipped[0] and not skipped[-1]  # both ways were tried
     assert skipped == sorted(skipped, reverse=True)  # skipped while the view stays low
 
@@ -208,21 +206,22 @@ def test_closing_the_sensor_ends_its_render_threads(far_scenes) -> None:
 
 
 def test_leaving_out_geoms_outside_the_view_never_changes_the_picture(far_scenes) -> None:
-    """Culling by bounding sphere is exact: same ids, colour and depth at random robot poses.
+    """Culling by bounding sphere is exact: a culling renderer and one that draws every geom
+    give the same ids, colour and depth at random robot poses.
 
-    Each way is rendered twice and the second frame kept: llvmpipe's first frame after a
-    change of what is drawn can differ from the next by float rounding on the floor.
+    Each renders twice and the second frame is kept: llvmpipe's first frame after a change
+    of what is drawn can differ from the next by float rounding on the floor.
     """
     scene = far_scenes[0]
     model = scene.model
     data = mujoco.MjData(model)
     rng = np.random.default_rng(3)
-    renderer = PassRenderer(model, model.camera(HEAD_CAMERA).id, *SMALL)
-    cull = renderer._geoms_out_of_view
+    camera = model.camera(HEAD_CAMERA).id
+    culling = PassRenderer(model, camera, *SMALL, cull_out_of_view=True)
+    drawing_all = PassRenderer(model, camera, *SMALL, cull_out_of_view=False)
     culled_counts, robot_pixels = [], 0
 
-    def second_frame(out_of_view):
-        renderer._geoms_out_of_view = out_of_view
+    def second_frame(renderer):
         renderer.render(data)
         return renderer.render(data)
 
@@ -233,16 +232,16 @@ def test_leaving_out_geoms_outside_the_view_never_changes_the_picture(far_scenes
                 if model.jnt_limited[joint] and model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE:
                     data.qpos[model.jnt_qposadr[joint]] = rng.uniform(*model.jnt_range[joint])
             mujoco.mj_forward(model, data)
-            culled_counts.append(int(cull(data).sum()))
-            culled = second_frame(cull)
-            everything = second_frame(lambda d: np.zeros(model.ngeom, bool))
+            culled_counts.append(int(culling.geoms_out_of_view(data).sum()))
+            culled, everything = second_frame(culling), second_frame(drawing_all)
             for name in ("rgb", "depth", "depth_behind_glass", "geom_ids"):
                 np.testing.assert_array_equal(getattr(culled, name), getattr(everything, name))
             seen = everything.geom_ids[everything.geom_ids >= 0]
             robot_pixels += int((model.geom_bodyid[seen] > 0).sum()
                                 - np.isin(seen, np.flatnonzero(scene.geom_object >= 0)).sum())
     finally:
-        renderer.close()
+        culling.close()
+        drawing_all.close()
     assert min(culled_counts) > 0 and robot_pixels > 0  # geoms left out, robot arms seen
 
 
@@ -250,12 +249,12 @@ def test_view_planes_bound_exactly_what_the_image_shows() -> None:
     """A camera-frame point is inside every plane iff it projects inside the pixel grid."""
     from transgrasp_env import load_pr2
     from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
-    from transgrasp_env.sensors.render_passes import _view_planes
+    from transgrasp_env.sensors.render_passes import view_planes
 
     model = load_pr2()
     width, height = 640, 480
     K = camera_intrinsics(model, HEAD_CAMERA, width, height)
-    planes = _view_planes(K, width, height)
+    planes = view_planes(K, width, height)
     rng = np.random.default_rng(0)
     points = rng.uniform([-3, -3, -1], [3, 3, 4], (5000, 3))  # optical frame
     inside = np.all((points @ MUJOCO_TO_OPTICAL) @ planes.T <= 0, axis=1)

@@ -160,7 +160,7 @@ def test_camera_errors_name_what_was_wrong(model: mujoco.MjModel) -> None:
 
 def test_servos_at_the_scene_timestep_move_as_at_half_of_it(model: mujoco.MjModel) -> None:
     """The timestep is chosen for speed (10 ms): a step command to the torso and to each
-    right-arm joint gives the same motion as with a 4 ms step, settles, and rings no more."""
+    right-arm joint gives the same motion as with a 5 ms step, settles, and rings no more."""
     assert model.opt.timestep == pytest.approx(0.01)
     fine = transgrasp_env.load_pr2()
     fine.opt.timestep = model.opt.timestep / 2

@@ -489,6 +489,34 @@
     <position name="r_gripper" joint="r_gripper_l_finger_joint" class="pr2" kp="40" ctrlrange="0 0.548" forcerange="-6 6" />
     <position name="l_gripper" joint="l_gripper_l_finger_joint" class="pr2" kp="40" ctrlrange="0 0.548" forcerange="-6 6" />
   </actuator>
+  <custom>
+    <numeric name="torso_lift_joint_max_velocity" data="0.013" />
+    <numeric name="head_pan_joint_max_velocity" data="6" />
+    <numeric name="head_tilt_joint_max_velocity" data="5" />
+    <numeric name="laser_tilt_mount_joint_max_velocity" data="10" />
+    <numeric name="r_shoulder_pan_joint_max_velocity" data="2.088" />
+    <numeric name="r_shoulder_lift_joint_max_velocity" data="2.082" />
+    <numeric name="r_upper_arm_roll_joint_max_velocity" data="3.27" />
+    <numeric name="r_elbow_flex_joint_max_velocity" data="3.3" />
+    <numeric name="r_forearm_roll_joint_max_velocity" data="3.6" />
+    <numeric name="r_wrist_flex_joint_max_velocity" data="3.078" />
+    <numeric name="r_wrist_roll_joint_max_velocity" data="3.6" />
+    <numeric name="r_gripper_l_finger_joint_max_velocity" data="0.5" />
+    <numeric name="r_gripper_l_finger_tip_joint_max_velocity" data="0.5" />
+    <numeric name="r_gripper_r_finger_joint_max_velocity" data="0.5" />
+    <numeric name="r_gripper_r_finger_tip_joint_max_velocity" data="0.5" />
+    <numeric name="l_shoulder_pan_joint_max_velocity" data="2.088" />
+    <numeric name="l_shoulder_lift_joint_max_velocity" data="2.082" />
+    <numeric name="l_upper_arm_roll_joint_max_velocity" data="3.27" />
+    <numeric name="l_elbow_flex_joint_max_velocity" data="3.3" />
+    <numeric name="l_forearm_roll_joint_max_velocity" data="3.6" />
+    <numeric name="l_wrist_flex_joint_max_velocity" data="3.078" />
+    <numeric name="l_wrist_roll_joint_max_velocity" data="3.6" />
+    <numeric name="l_gripper_l_finger_joint_max_velocity" data="0.5" />
+    <numeric name="l_gripper_l_finger_tip_joint_max_velocity" data="0.5" />
+    <numeric name="l_gripper_r_finger_joint_max_velocity" data="0.5" />
+    <numeric name="l_gripper_r_finger_tip_joint_max_velocity" data="0.5" />
+  </custom>
   <keyframe>
     <key name="home" qpos="0 0 0 0.2 0 0.75 0 -1.5 -0.3 -1.5 -1.9 3.14159 -1.2 3.14159 0.3 0.3 0.3 0.3 1.5 -0.3 1.5 -1.9 3.14159 -1.2 3.14159 0.3 0.3 0.3 0.3" ctrl="0 0 0 0.2 0 0.75 0 -1.5 -0.3 -1.5 -1.9 3.14159 -1.2 3.14159 1.5 -0.3 1.5 -1.9 3.14159 -1.2 3.14159 0.3 0.3" />
   </keyframe>

@@ -9,97 +9,30 @@ from dataclasses import dataclass
 class DetectionConfig:
     """Thresholds of both detection methods; defaults follow the thesis (§3.1) and its code.
 
-    Where the thesis text and its code differ, the code's value is used:
-
-    - Small components: the code drops contours under 50 points, the baseline (Lysenkov)
-      areas under 40 px; both are kept (`min_contour_points`, `baseline_min_area`).
-    - Highlight threshold: the text says "where the slope of the residual curve increases
-      significantly"; the code scans down from 254 and stops at the first residual jump
-      above 500 (`highlight_residual_jump`). Perimeter = number of boundary pixels of
-      (grey > k), as the code counts Canny edge pixels of the thresholded image; here it is
-      computed exactly for all k at once from two histograms (see `highlights.py`).
-    - Transparency score: the text averages two terms (colour similarity, SD value) and calls
-      a candidate transparent *under* 0.6; the code averages three flipped terms (CS, SD, HL)
-      and keeps it *above* 0.6. The code's version is used (`transparency_threshold`).
-    - GrabCut seed (thesis code): 2 iterations, bounding box probable foreground, the
-      region definite foreground. Baseline: eroded mask (6 it.) definite FG, mask probable
-      FG, dilated mask (12 it.) probable BG, 20 px margin.
-
-    Changes against the thesis recipe (and why) are marked "CHANGED" on their field:
-
-    - `local_highlight_contrast`: in the simulated frames ~17 % of glass objects have no
-      pixel the global curve threshold calls a highlight (their lamp glint does not
-      saturate), so HL is also 1 when the region's 5 brightest pixels outshine the median of
-      the surrounding ring's pixels that have depth (the table; not a dark neighbour) by 10
-      grey levels (20 before hole splitting). Dark (absorber) regions never do.
-    - `highlight_min_threshold`: the curve scan stops at 200 so that a flat-topped curve
-      never makes the table itself a highlight.
-    - `grabcut_max_pixels`: crops above 5000 px are cut at reduced resolution (speed; same
-      recall and precision on the tuning scenes), the definite seeds kept at full resolution.
-    - `min_area`: holes under 150 px are dropped before GrabCut (speed; glass of interest
-      covers >= 200 px).
-    - `fill_holes`: stray valid readings inside a glass hole are filled in.
-    - `thesis_seeding = "lysenkov"` (CHANGED): the thesis seed (region definite FG) can
-      never shrink a hole; the baseline's trimap (eroded core definite, hole probable FG,
-      ring probable BG) can. Tried and dropped: hole probable FG only, each connected
-      piece of the cut a candidate (recall 0.43 vs 0.56); cutting holes at necks found by
-      erosion (no recall gain, many more fragments).
-    - `transparency_threshold` 0.6 -> 0.4 (CHANGED), see its field.
-    - hole splitting (ADDED, `split_*`, `hole_split.py`): a glass hole that runs into a
-      dark or metal neighbour's hole is cut where the colour stops looking like the table
-      or where the nearer readings are another object's surface. Tuning seeds 0-29:
-      recall 0.59 -> 0.74 with the same precision.
-    - GrabCut may only grow a hole (CHANGED): the thesis method's silhouette is the cut
-      united with its (split) hole, so that GrabCut adds the glass rims without eating into
-      the hole (on the tuning seeds it shrank 7 of 140 glass silhouettes below IoU 0.5):
-      recall 0.74 -> 0.81.
-    - touching silhouettes are joined (ADDED): the sensor breaks some glass holes in two
-      (a goblet's bowl and base); GrabCut grows both pieces to the same rims, and two
-      accepted silhouettes within 3 px of each other become one candidate.
-    - base over the table (ADDED): the baseline's "over the table plane" test, applied
-      where an upright object meets the table (the middle of the silhouette's lowest rows):
-      drops the holes along the table's edge. Tuning seeds 0-59, all changes together:
-      recall 0.58 -> 0.81, precision 0.86 -> 0.88 (the step-by-step figures above were
-      measured on the frames of the sensor's earlier edge dropout, 0.5 instead of 0.3).
-    - known objects (ADDED, `overlap_*`, `overlap_split.py`; only when `detect` is given
-      `models`): each accepted silhouette is explained by up to `overlap_max_objects`
-      upright models on the table plane; overlapping glass is split between the objects
-      and a silhouette that fits with IoU < `overlap_min_fit` is rejected; a hole without
-      highlight goes on when it is not dark, sees through to the table and a model fits
-      it with IoU >= `unlit_min_fit` (GrabCut, then the tests but the score, whose HL term
-      it lacks); placed objects must stand apart (`overlap_min_separation`: single
-      graduated cylinders were split into two). Tuning seeds 0-59: recall 0.786 -> 0.900,
-      precision 0.860 -> 0.960 (splitting alone: 0.876 / 0.870; with the fit rejection at
-      0.4: 0.883 / 0.941; the unlit holes: 0.914 / 0.943 at 0.4, 0.903 / 0.953 at 0.5;
-      separation 0.8: 0.900 / 0.960, 1.0: 0.900 / 0.963; fit size 48/64/80 px gave
-      0.876/0.883/0.869 recall). Upright objects only: a glass lying on its side fits no
-      model and is rejected.
-    - see-through test (ADDED, `see_through*`, `max_darkening`): glass is transparent to
-      the Kinect's depth as well, so the few valid readings inside a glass silhouette lie
-      on the table plane behind it, while readings on steel or dark objects lie on their
-      own surface above the table. A candidate is accepted when its thesis score passes
-      AND at least `min_see_through` of its readings lie within `see_through_tolerance`
-      of the table plane (RANSAC, as the baseline fits it), AND it is not much darker
-      than its surroundings (matte black absorbers). On tuning seeds 0-59 the readings
-      of 95 % (median) of glass holes lie on the plane vs 1 % for steel, 10 % for black.
+    Where the thesis text and its code differ, the code's value is used (minimum contour
+    points and baseline area, the highlight residual jump, the transparency score as the
+    mean of three terms kept above its threshold, the GrabCut seeds). CHANGED marks a value
+    that departs from the thesis recipe, ADDED a step the thesis does not have; each says
+    why in one line. How each was tuned, and what it measured: docs/detection.md.
     """
 
     # --- candidates: invalid depth -> morphology -> connected components -------------
     opening_iterations: int = 1  # 3x3 opening: removes isolated dropout speckle
     closing_iterations: int = 2  # 3x3 closing: joins a glass hole broken by stray readings
-    fill_holes: bool = True  # valid islands inside a glass hole belong to the glass
+    fill_holes: bool = True  # ADDED: valid islands inside a glass hole belong to the glass
     min_contour_points: int = 50  # thesis code: contours under 50 points are dropped
     baseline_min_area: int = 40  # Lysenkov: components under 40 px are dropped
     min_area: int = 150  # CHANGED: also drop areas under 150 px (objects of interest >= 200 px)
 
     # --- highlights --------------------------------------------------------------------
     highlight_residual_jump: float = 500.0  # thesis code: residual jump > 500
-    highlight_min_threshold: int = 200  # CHANGED: a highlight is never darker than this
-    local_highlight_contrast: float = 10.0  # CHANGED: or brightest px >= ring median + 10
+    highlight_min_threshold: int = 200  # CHANGED: never darker: a flat curve spares the table
+    local_highlight_contrast: float = 10.0  # CHANGED: HL also if brightest px >= ring median +
+    # this (a lamp's glint on glass that does not saturate)
     local_highlight_pixels: int = 5  # how many brightest pixels that takes (their mean)
     highlight_dilation: int = 3  # px: highlights on a glass rim lie just outside the hole
 
-    # --- hole splitting (ADDED) --------------------------------------------------------
+    # --- hole splitting (ADDED: a glass hole shared with a dark or steel neighbour) -----
     split_lightness: float = 80.0  # ADDED: Lab lightness off the table's by more: opaque
     split_median_px: int = 5  # ADDED: median filter (odd px) on that difference
     split_surface_height: float = 0.04  # ADDED: m above the table: a reading on an object
@@ -122,8 +55,7 @@ class DetectionConfig:
     grabcut_margin: int = 20  # px around the region's box (crop, not full frame)
     grabcut_max_pixels: int = 5000  # CHANGED (speed): larger crops are cut at lower resolution
     thesis_seeding: str = "lysenkov"  # CHANGED: GrabCut seed of the thesis method ("thesis"
-    # or "lysenkov"): the baseline's trimap can shrink a hole; tuning seeds 0-59 recall
-    # 0.56 vs 0.40 (with the see-through test), precision 0.84 vs 0.76
+    # or "lysenkov"): the baseline's trimap can shrink a hole, the thesis's seed cannot
     baseline_erosion_iterations: int = 6
     baseline_dilation_iterations: int = 12
 
@@ -131,11 +63,10 @@ class DetectionConfig:
     hue_bins: int = 36
     sd_cap: float = 20.0  # s capped at 20; SD = (cap - s) / cap
     sd_window_fraction: float = 0.001  # window side ~ sqrt(0.001 * area), odd, >= 3
-    transparency_threshold: float = 0.4  # CHANGED (code: 0.6): keep if score > 0.4; with
-    # the see-through test doing the rejecting, 0.6 dropped 1 in 4 glass (SD is low on the
-    # now bright glass rims) for no precision gain (tuning seeds 0-59)
+    transparency_threshold: float = 0.4  # CHANGED (code: 0.6): keep if score > 0.4; the
+    # see-through test does the rejecting, and SD is low on bright glass rims
 
-    # --- see-through evidence (ADDED; depth, not in the thesis) ------------------------
+    # --- see-through evidence (ADDED: glass readings lie on the table behind it) -------
     see_through: bool = True  # ADDED: require the depth readings inside to lie on the table
     see_through_tolerance: float = 0.015  # ADDED: m from the table plane that counts as "on"
     min_see_through: float = 0.5  # ADDED: fraction of readings inside on the table plane

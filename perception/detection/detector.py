@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
+from scipy.sparse.csgraph import connected_components
 
 from perception.detection.candidates import DepthHole, depth_holes, invalid_depth_mask
 from perception.detection.config import DetectionConfig
@@ -242,21 +243,18 @@ def _stands_on(plane: TablePlane, mask: np.ndarray, K: np.ndarray) -> bool:
 def _joined_when_touching(candidates: list[Candidate]) -> list[Candidate]:
     """Accepted silhouettes that touch joined into one: GrabCut grows each piece of a glass
     object whose hole the sensor broke (a goblet's bowl and base) out to the same rims."""
+    if not candidates:
+        return []
     grown = [cv2.dilate(c.mask.astype(np.uint8), _JOIN_KERNEL) > 0 for c in candidates]
-    group = list(range(len(candidates)))
-
-    def root(i: int) -> int:
-        while group[i] != i:
-            i = group[i]
-        return i
-
-    for i in range(len(candidates)):
-        for j in range(i + 1, len(candidates)):
-            if root(i) != root(j) and np.any(grown[i] & candidates[j].mask):
-                group[root(j)] = root(i)
+    n = len(candidates)
+    touching = np.zeros((n, n), bool)  # the kernel is symmetric: i's grown mask meets j iff
+    for i in range(n):  # j's meets i, so one triangle is enough
+        for j in range(i + 1, n):
+            touching[i, j] = np.any(grown[i] & candidates[j].mask)
+    _, group = connected_components(touching, directed=False)
     members: dict[int, list[Candidate]] = {}
-    for i, candidate in enumerate(candidates):
-        members.setdefault(root(i), []).append(candidate)
+    for i, candidate in enumerate(candidates):  # groups in the order of their first member
+        members.setdefault(int(group[i]), []).append(candidate)
     out = []
     for joined in members.values():
         if len(joined) == 1:

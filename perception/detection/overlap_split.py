@@ -1,21 +1,20 @@
 """(ADDED) Known glass objects: a silhouette explained by one or two of them, and split.
 
 Two glass objects that overlap in the image leave a single hole in the depth image, and
-neither colour nor depth tells glass from glass; on the tuning scenes this was the largest
-cause of misses. With models of the objects (`UprightModel`), a silhouette is explained
-by the model, and the place on the table, whose silhouette overlaps it best (IoU over all
-image shifts at once, by template matching with the silhouette's longer side at
-`overlap_fit_size` pixels), then by a second model
+neither colour nor depth tells glass from glass. With models of the objects
+(`UprightModel`), a silhouette is explained by the model, and the place on the table,
+whose silhouette overlaps it best (IoU over all image shifts at once, by template matching
+with the silhouette's longer side at `overlap_fit_size` pixels), then by a second model
 placed to best explain what is left (and a third, up to `overlap_max_objects`). While an
 added object explains the silhouette clearly better (`overlap_min_gain` in IoU) and adds
 enough of its own (`overlap_min_exclusive` of its silhouette outside the others), and
 does not stand inside one already placed (`overlap_min_separation`), the silhouette is
-split: shared pixels go to the nearest object (lowest foot in the image:
-glass in front), the others to the object whose silhouette holds them or lies nearest.
+split: shared pixels go to the nearest object (lowest foot in the image: glass in front),
+the others to the object whose silhouette holds them or lies nearest.
 
 A silhouette that the objects do not explain even roughly (IoU under `overlap_min_fit`)
-is not made of the known glass objects: the detector rejects it (on the tuning scenes every
-correct candidate fit with IoU >= 0.57 for 19 in 20 of them, most false ones under 0.4).
+is not made of the known glass objects: the detector rejects it. Tuning:
+docs/detection.md.
 
 Shifting a template stands for moving the object along the table; the templates are drawn
 where the silhouette's foot is, so the perspective is right where it matters.

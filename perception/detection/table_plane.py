@@ -13,6 +13,7 @@ from functools import cached_property
 import cv2
 import numpy as np
 
+from perception.camera_geometry import back_project
 from perception.detection.config import DetectionConfig
 
 
@@ -53,10 +54,10 @@ class TablePlane:
         NaN where there is no reading."""
         rows, cols = np.indices(depth.shape, dtype=np.float32)
         z = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(np.float32)
-        x = (cols - np.float32(K[0, 2])) * (z / np.float32(K[0, 0]))
-        y = (rows - np.float32(K[1, 2])) * (z / np.float32(K[1, 1]))
+        points = back_project(cols, rows, z, K)
         n = self.normal.astype(np.float32)
-        return n[0] * x + n[1] * y + n[2] * z + np.float32(self.offset)
+        return (n[0] * points[..., 0] + n[1] * points[..., 1] + n[2] * points[..., 2]
+                + np.float32(self.offset))
 
     def contains_pixel(self, u: float, v: float, K: np.ndarray) -> bool:
         """Whether the viewing ray through pixel (u, v) meets the plane inside the hull."""
@@ -71,7 +72,7 @@ class TablePlane:
         return cv2.pointPolygonTest(self.hull, (float(uv[0]), float(uv[1])), False) >= 0
 
 
-def back_project(depth: np.ndarray, K: np.ndarray, step: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def valid_points(depth: np.ndarray, K: np.ndarray, step: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """(N, 3) camera points of the valid pixels on a `step` grid, and their (N, 2) pixels."""
     sub = depth[::step, ::step]
     with np.errstate(invalid="ignore"):
@@ -79,9 +80,7 @@ def back_project(depth: np.ndarray, K: np.ndarray, step: int = 1) -> tuple[np.nd
     vs, us = np.nonzero(valid)
     z = sub[vs, us].astype(np.float64)
     us, vs = us * step, vs * step
-    x = (us - K[0, 2]) * z / K[0, 0]
-    y = (vs - K[1, 2]) * z / K[1, 1]
-    return np.column_stack([x, y, z]), np.column_stack([us, vs])
+    return back_project(us, vs, z, K), np.column_stack([us, vs])
 
 
 def fit_plane_ransac(points: np.ndarray, config: DetectionConfig) -> tuple[np.ndarray, float] | None:
@@ -121,7 +120,7 @@ def fit_plane_ransac(points: np.ndarray, config: DetectionConfig) -> tuple[np.nd
 def fit_table_plane(depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
                     step: int = 4) -> TablePlane | None:
     """The largest plane in the valid depth with the convex hull of its inliers; None if none."""
-    points, _ = back_project(depth, K, step)
+    points, _ = valid_points(depth, K, step)
     fitted = fit_plane_ransac(points, config)
     if fitted is None:
         return None

@@ -16,6 +16,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from perception.camera_geometry import back_project
 from perception.detection.config import DetectionConfig
 
 
@@ -35,7 +36,7 @@ def _bounds(mask: np.ndarray) -> tuple[int, int, int, int] | None:
 
 def _crop(mask: np.ndarray, margin: int) -> tuple[slice, slice]:
     bounds = _bounds(mask)
-    if bounds is None:  # as before: an empty mask has no crop
+    if bounds is None:  # an empty mask has no crop: raise as .min() of nothing does
         ys, xs = np.nonzero(mask)
         ys.min(), xs.min()
     y0, y1, x0, x1 = bounds
@@ -56,7 +57,7 @@ def ring_window(mask: np.ndarray) -> tuple[slice, slice, int, np.ndarray]:
     """(rows, cols, margin, ring): the window around `mask` that holds its surrounding ring
     (the mask's box grown by `margin`, clipped to the image) and the ring inside it."""
     bounds = _bounds(mask)
-    if bounds is None:  # as before: np.ptp of nothing raises
+    if bounds is None:  # an empty mask: raise as np.ptp of nothing does
         np.ptp(np.nonzero(mask)[0])
     y0, y1, x0, x1 = bounds
     margin = int(0.3 * max(y1 - 1 - y0, x1 - 1 - x0)) + 3  # equal-area ring of a disc: 0.21 D
@@ -181,7 +182,7 @@ def see_through_fraction(depth: np.ndarray, K: np.ndarray, normal: np.ndarray, o
     z = sub[vs, us].astype(np.float64)
     us = us + cols.start
     vs = vs + rows.start
-    points = np.column_stack([(us - K[0, 2]) * z / K[0, 0], (vs - K[1, 2]) * z / K[1, 1], z])
+    points = back_project(us, vs, z, K)
     distance = np.abs(points @ normal + offset)
     return float(np.mean(distance < config.see_through_tolerance)), count
 

@@ -15,11 +15,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from scipy.spatial.transform import Rotation, Slerp
-
-from transgrasp_env.control.ik import (ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK,
-                                       IKSolution, pose_error)
+from transgrasp_env.control.arm_model import Obstacle
+from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK, IKSolution
 from transgrasp_env.objects import Grasp
+from transgrasp_env.poses import interpolate_pose, pose_error
 from transgrasp_env.scene import PlacedObject
 
 PRE_GRASP_BACKOFF = 0.10  # m back along the approach
@@ -35,17 +34,16 @@ PITCHES = np.radians([0, 20, 40])  # approach tilted down: keeps the forearm off
 SAFE_ABOVE_OBJECTS = 0.08  # m: the arm comes in this far above the tallest object
 TRANSIT_SPEED = 0.12  # m/s of the tool frame between waypoints
 APPROACH_SPEED = 0.04  # m/s into the grasp and up with the object: the arm lags its command,
-# and slower it cuts the corner less (at 8 cm/s with 8 ms physics steps, and at 5 cm/s with
-# 10 ms, a pad clipped the thin test tube of env seed 1 and tipped it over)
+# and the slower it goes the less it cuts the corner (a pad can clip a thin test tube)
 SETTLE_STEPS = 60  # extra IK steps allowed at a path's end to converge onto its last pose
 CLEARANCE_SLACK = 0.5  # a planned trajectory may use up to half of each clearance, no more
 
 
 @dataclass(frozen=True)
 class GraspPlan:
-    """A chosen grasp of one object: tool-frame waypoints (world 4×4) and the arm
-    configurations that reach each within 1 mm / 1° — above the pre-grasp, pre-grasp,
-    grasp, lift."""
+    """A chosen grasp of one object: tool-frame waypoints (world 4×4) and the IK
+    configurations (torso + arm) that reach each within 1 mm / 1° — above the pre-grasp,
+    pre-grasp, grasp, lift."""
 
     target: str
     grasp: Grasp
@@ -56,7 +54,7 @@ class GraspPlan:
     grasp_pose: np.ndarray
     lift: np.ndarray
     solutions: tuple[IKSolution, ...]  # one per waypoint, in order
-    # joint trajectories (robot qpos per control step) of the three moving stages, made by
+    # joint trajectories (IK configuration per control step) of the three moving stages, made by
     # tracking the Cartesian paths with the IK — every step within its clearance limits
     transit: tuple[np.ndarray, ...] = ()
     approach: tuple[np.ndarray, ...] = ()
@@ -88,29 +86,22 @@ def side_grasp_pose(position: np.ndarray, yaw: float, pitch: float = 0.0) -> np.
 
 
 def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
-                       others: list[tuple[np.ndarray, float, float]]) -> list[int]:
-    """Indices of `others` ((xy, radius, top z)) the open gripper and forearm would touch,
-    coming in along `yaw`: a strip as wide as the open fingers, from the fingertips back."""
+                       others: list[Obstacle]) -> list[int]:
+    """Indices of `others` the open gripper and forearm would touch, coming in along `yaw`:
+    a strip as wide as the open fingers, from the fingertips back."""
     back = -np.array([np.cos(yaw), np.sin(yaw)])
     start = grasp_point[:2] - back * FINGERTIP_REACH
     half_width = opening / 2 + FINGER_WIDTH
     conflicts = []
-    for i, (xy, radius, top) in enumerate(others):
-        if top < grasp_point[2] - ARM_CLEARANCE_BELOW:
+    for i, other in enumerate(others):
+        if other.top < grasp_point[2] - ARM_CLEARANCE_BELOW:
             continue
+        xy = np.array([other.x, other.y])
         along = np.clip((xy - start) @ back, 0.0, CORRIDOR_LENGTH + FINGERTIP_REACH)
         gap = np.linalg.norm(xy - (start + along * back))
-        if gap < radius + half_width:
+        if gap < other.radius + half_width:
             conflicts.append(i)
     return conflicts
-
-
-def _interpolate(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    pose = np.eye(4)
-    pose[:3, 3] = (1 - s) * a[:3, 3] + s * b[:3, 3]
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([a[:3, :3], b[:3, :3]])))
-    pose[:3, :3] = slerp(s).as_matrix()
-    return pose
 
 
 def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: float,
@@ -121,7 +112,7 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
     for a, b in zip(poses, poses[1:]):
         steps = max(1, int(np.ceil(np.linalg.norm(b[:3, 3] - a[:3, 3]) / (speed * ik.dt))))
         for k in range(1, steps + 1):
-            q = ik.step(q, _interpolate(a, b, k / steps), move_torso)
+            q = ik.step(q, interpolate_pose(a, b, k / steps), move_torso)
             trajectory.append(q)
     for _ in range(SETTLE_STEPS):
         position, orientation = pose_error(ik.tool_pose(q), poses[-1])
@@ -139,10 +130,11 @@ def _keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
 
 
 def _allowed_violation(ik: ArmIK) -> float:
-    return CLEARANCE_SLACK * min(limit.minimum_distance_from_collisions for limit in ik.limits)
+    return CLEARANCE_SLACK * min(limit.minimum_distance_from_collisions
+                                 for limit in ik.clearance_limits)
 
 
-def plan_waypoints(ik: ArmIK, robot_qpos: np.ndarray, target: str, grasp: Grasp,
+def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                    grasp_pose: np.ndarray, tallest: float) -> GraspPlan | None:
     """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any."""
     pre_grasp = grasp_pose.copy()
@@ -152,16 +144,16 @@ def plan_waypoints(ik: ArmIK, robot_qpos: np.ndarray, target: str, grasp: Grasp,
     above = pre_grasp.copy()
     above[2, 3] = max(above[2, 3], tallest + SAFE_ABOVE_OBJECTS)
     solutions = []
-    q = robot_qpos
+    q = q_start
     for pose, move_torso in ((above, True), (pre_grasp, False), (grasp_pose, False),
                              (lift, False)):
         solution = ik.solve(q, pose, move_torso)
         if not solution.reached:
             return None
         solutions.append(solution)
-        q = solution.qpos
-    start = ik.tool_pose(robot_qpos)
-    transit = track_path(ik, robot_qpos, [start, above, pre_grasp], TRANSIT_SPEED, True)
+        q = solution.q
+    start = ik.tool_pose(q_start)
+    transit = track_path(ik, q_start, [start, above, pre_grasp], TRANSIT_SPEED, True)
     if transit is None:
         return None
     approach_path = track_path(ik, transit[-1], [pre_grasp, grasp_pose], APPROACH_SPEED, False)
@@ -178,11 +170,11 @@ def plan_waypoints(ik: ArmIK, robot_qpos: np.ndarray, target: str, grasp: Grasp,
                      lift_path=lift_path)
 
 
-def plan_grasp(ik: ArmIK, robot_qpos: np.ndarray, target: PlacedObject, target_pose: np.ndarray,
-               others: list[tuple[np.ndarray, float, float]]) -> GraspPlan | PlanFailure:
-    """The first reachable, clear grasp of `target` (at `target_pose`), or why there is none."""
-    shoulder = ik.configuration.get_transform_frame_to_world(
-        ik.model.body(ik.joints[1].replace("_joint", "_link")).name, "body").translation()
+def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose: np.ndarray,
+               others: list[Obstacle]) -> GraspPlan | PlanFailure:
+    """The first reachable, clear grasp of `target` (at `target_pose`) from IK
+    configuration `q_start`, or why there is none."""
+    shoulder = ik.shoulder_position(q_start)
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
     tallest = tallest_top(target, target_pose, others)
@@ -196,7 +188,7 @@ def plan_grasp(ik: ArmIK, robot_qpos: np.ndarray, target: PlacedObject, target_p
             blocked += 1
             continue
         grasp_pose = side_grasp_pose(point, yaw, float(pitch))
-        plan = plan_waypoints(ik, robot_qpos, target.name, grasp, grasp_pose, tallest)
+        plan = plan_waypoints(ik, q_start, target.name, grasp, grasp_pose, tallest)
         if plan is not None:
             return plan
         unreachable.append(f"{grasp.name}@{np.degrees(yaw):.0f}°/{np.degrees(pitch):.0f}°")
@@ -207,21 +199,20 @@ def plan_grasp(ik: ArmIK, robot_qpos: np.ndarray, target: PlacedObject, target_p
                        f"all {blocked} approaches pass through other objects")
 
 
-def tallest_top(target: PlacedObject, target_pose: np.ndarray,
-                others: list[tuple[np.ndarray, float, float]]) -> float:
+def tallest_top(target: PlacedObject, target_pose: np.ndarray, others: list[Obstacle]) -> float:
     """Height (z, m) of the highest object top, the target's included."""
-    return max([top for _, _, top in others]
-               + [target_pose[2, 3] + target.definition.profile.height])
+    return max([o.top for o in others] + [target_pose[2, 3] + target.definition.profile.height])
 
 
-def other_objects(model: mujoco.MjModel, data: mujoco.MjData, objects: tuple[PlacedObject, ...],
-                  target: str) -> list[tuple[np.ndarray, float, float]]:
-    """(xy, radius, top z) of every object but `target`, where it stands now."""
+def other_objects(data: mujoco.MjData, objects: tuple[PlacedObject, ...], target: str
+                  ) -> list[Obstacle]:
+    """Every object but `target`, where it stands now, as an upright cylinder."""
     out = []
     for placed in objects:
         if placed.name == target:
             continue
-        body = data.body(placed.name)
-        out.append((body.xpos[:2].copy(), placed.definition.profile.max_radius,
-                    float(body.xpos[2] + placed.definition.profile.height)))
+        position = data.body(placed.name).xpos
+        out.append(Obstacle(float(position[0]), float(position[1]),
+                            placed.definition.profile.max_radius,
+                            float(position[2] + placed.definition.profile.height)))
     return out

@@ -18,9 +18,11 @@ import numpy as np
 
 from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, other_objects,
                                                   plan_grasp, plan_waypoints, tallest_top)
+from transgrasp_env.control.grasp_success import evaluate
 from transgrasp_env.control.gripper import Gripper
-from transgrasp_env.control.ik import ArmIK, pose_error
+from transgrasp_env.control.ik import ArmIK
 from transgrasp_env.objects import Grasp
+from transgrasp_env.poses import body_pose, pose_error, site_pose
 from transgrasp_env.pr2.names import Side, tool_frame
 from transgrasp_env.scene import Scene
 
@@ -28,7 +30,6 @@ SQUEEZE = 15.0  # N: the gripper's max effort when closing on glass
 CLOSE_SPEED = 0.08  # m/s of pad travel: slow enough that the first pad to touch does not knock
 REACHED_POSITION = 0.005  # m and ...
 REACHED_ORIENTATION = np.radians(3.0)  # ... rad: a stage's pose counts as reached
-LIFTED = 0.10  # m: the object's bottom this far above the table is a success
 KNOCKED_TILT = np.radians(15.0)
 KNOCKED_SHIFT = 0.03  # m
 
@@ -94,12 +95,6 @@ class GraspSequence:
     def done(self) -> bool:
         return self.outcome.stage in (Stage.SUCCEEDED, Stage.FAILED)
 
-    def tool_pose(self, data: mujoco.MjData) -> np.ndarray:
-        pose = np.eye(4)
-        pose[:3, :3] = data.site_xmat[self.site].reshape(3, 3)
-        pose[:3, 3] = data.site_xpos[self.site]
-        return pose
-
     def _fail(self, reason: str, detail: str) -> None:
         self.outcome.success = False
         self.outcome.reason, self.outcome.detail = reason, detail
@@ -107,28 +102,25 @@ class GraspSequence:
 
     def _begin(self, data: mujoco.MjData) -> None:
         model = self.scene.model
-        target_pose = np.eye(4)
-        target_pose[:3, :3] = data.body(self.body).xmat.reshape(3, 3)
-        target_pose[:3, 3] = data.body(self.body).xpos
-        others = other_objects(model, data, self.scene.objects, self.placed.name)
-        self.ik = ArmIK(self.scene.table, self.side, self.control_dt,
-                        obstacles=tuple((xy[0], xy[1], r, top) for xy, r, top in others))
+        target_pose = body_pose(data, self.body)
+        others = other_objects(data, self.scene.objects, self.placed.name)
+        self.ik = ArmIK(self.side, self.scene.table, others, self.control_dt)
         self._actuators = np.array([model.actuator(j.removesuffix("_joint")).id
                                     for j in self.ik.joints])
-        robot_q = data.qpos[:self.ik.model.nq].copy()
+        q_start = self.ik.from_robot(data.qpos)
         if self._imposed is None:
-            self.plan = plan_grasp(self.ik, robot_q, self.placed, target_pose, others)
+            self.plan = plan_grasp(self.ik, q_start, self.placed, target_pose, others)
         else:
             pose, opening = self._imposed
             opening = self.gripper.max_opening if opening is None else opening
             grasp = Grasp(name="commanded", height=float(pose[2, 3] - target_pose[2, 3]),
                           opening=min(opening, self.gripper.max_opening))
             tallest = tallest_top(self.placed, target_pose, others)
-            self.plan = (plan_waypoints(self.ik, robot_q, self.placed.name, grasp, pose, tallest)
+            self.plan = (plan_waypoints(self.ik, q_start, self.placed.name, grasp, pose, tallest)
                          or PlanFailure(self.placed.name, "unreachable",
                                         "the IK misses the commanded grasp by more than 1 mm / 1°"))
         self._start = {o.name: data.body(o.name).xpos.copy() for o in self.scene.objects}
-        self._q_command = robot_q
+        self._q_command = q_start
         if isinstance(self.plan, PlanFailure):
             self._fail(self.plan.reason, self.plan.detail)
             return
@@ -167,7 +159,7 @@ class GraspSequence:
         if self._trajectory:
             step = min(round(self._stage_time / self.control_dt) - 1, len(self._trajectory) - 1)
             self._q_command = self._trajectory[max(step, 0)]
-            data.ctrl[self._actuators] = self._q_command[self.ik.joint_qpos_addresses]
+            data.ctrl[self._actuators] = self._q_command
         self._check_progress(data, stage)
 
     def _check_progress(self, data: mujoco.MjData, stage: Stage) -> None:
@@ -175,7 +167,7 @@ class GraspSequence:
         if stage in (Stage.PRE_GRASP, Stage.APPROACH, Stage.LIFT):
             goal = {Stage.PRE_GRASP: self.plan.pre_grasp, Stage.APPROACH: self.plan.grasp_pose,
                     Stage.LIFT: self.plan.lift}[stage]
-            position, orientation = pose_error(self.tool_pose(data), goal)
+            position, orientation = pose_error(site_pose(data, self.site), goal)
             walked = self._stage_time >= len(self._trajectory) * self.control_dt
             if walked and position <= REACHED_POSITION and orientation <= REACHED_ORIENTATION:
                 self._enter({Stage.PRE_GRASP: Stage.APPROACH, Stage.APPROACH: Stage.CLOSE,
@@ -196,7 +188,8 @@ class GraspSequence:
     def _finish(self, data: mujoco.MjData) -> None:
         model = self.scene.model
         height = data.body(self.body).xpos[2] - self.scene.table.height
-        held = np.all(self.gripper.pad_forces(model, data, self.body) > 0.1)
+        grasp = evaluate(height, self.gripper.pad_forces(model, data, self.body),
+                         self.outcome.broken)
         knocked = []
         for placed in self.scene.objects:
             if placed.name == self.placed.name:
@@ -207,9 +200,9 @@ class GraspSequence:
             if tilt > KNOCKED_TILT or shift > KNOCKED_SHIFT:
                 knocked.append(placed.name)
         self.outcome.knocked_over = knocked
-        if height < LIFTED or not held:
+        if not (grasp.lifted and grasp.held):
             self._fail("slipped", f"object {height:.3f} m above the table, between the fingers: "
-                                  f"{bool(held)}")
+                                  f"{grasp.held}")
         elif knocked:
             self._fail("collision", f"knocked over {', '.join(knocked)}")
         else:

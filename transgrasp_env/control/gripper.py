@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.control.pad_squeeze import PadSqueeze
-from transgrasp_env.pr2.names import Side, gripper_actuator, gripper_finger_joint
+from transgrasp_env.pr2.names import Side, gripper_actuator, gripper_finger_joint, side_prefix
 
 FINGER_JOINT_SUFFIXES = ("gripper_l_finger_joint", "gripper_r_finger_joint",
                          "gripper_l_finger_tip_joint", "gripper_r_finger_tip_joint")
@@ -22,11 +22,11 @@ class Gripper:
     """
 
     def __init__(self, model: mujoco.MjModel, side: Side = "right") -> None:
-        prefix = "r_" if side == "right" else "l_"
+        prefix = f"{side_prefix(side)}_"
         self.model = model
         self.actuator = model.actuator(gripper_actuator(side)).id
         self.finger_qpos = model.joint(gripper_finger_joint(side)).qposadr[0]
-        self.pads = np.array([model.geom(prefix + s).id for s in PAD_SUFFIXES])
+        self.pads = np.array([model.geom(name).id for name in pad_geom_names(side)])
         self._angles, self._openings = self._opening_table(model, prefix)
         self._default_forcerange = model.actuator_forcerange[self.actuator].copy()
         self._last_command = (np.nan, np.nan)  # (opening, its finger angle): commands repeat
@@ -90,3 +90,8 @@ class Gripper:
             owner = np.where(model.geom_bodyid == body, 0, -1)
             squeeze = self._squeeze[body] = PadSqueeze(model, self.pads, owner, 1)
         return squeeze.at(model, data)[0]
+
+
+def pad_geom_names(side: Side = "right") -> tuple[str, str]:
+    """The finger-pad geoms of one gripper: (left finger, right finger)."""
+    return tuple(f"{side_prefix(side)}_{suffix}" for suffix in PAD_SUFFIXES)

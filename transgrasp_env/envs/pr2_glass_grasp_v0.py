@@ -111,8 +111,6 @@ from __future__ import annotations
 import os
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict
-from functools import cache
 from typing import Any
 
 import gymnasium as gym
@@ -122,18 +120,17 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from transgrasp_env.camera import MUJOCO_TO_OPTICAL, camera_intrinsics
-from transgrasp_env.control import ArmIK, GraspSequence, Gripper
-from transgrasp_env.control.gripper import PAD_SUFFIXES
+from transgrasp_env.control import evaluate
+from transgrasp_env.control.grasp_success import HELD_FORCE, LIFTED
+from transgrasp_env.control.gripper import pad_geom_names
 from transgrasp_env.control.pad_squeeze import PadSqueeze
-from transgrasp_env.envs.action_check import clipped_if_finite
-from transgrasp_env.envs.base_frame import poses_in_base
-from transgrasp_env.envs.ee_target import advance_target
-from transgrasp_env.envs.grasp_action import grasp_pose_from_action
+from transgrasp_env.envs.control_modes import CONTROL_MODES, ControlMode
 from transgrasp_env.errors import PlacementError, TransGraspError
 from transgrasp_env.objects import THESIS_OBJECTS
-from transgrasp_env.pr2.model import load_pr2
-from transgrasp_env.pr2.names import HEAD_CAMERA, TORSO_JOINT, arm_joints, tool_frame
-from transgrasp_env.scene import Scene, Table, build_scene
+from transgrasp_env.poses import pose_matrix
+from transgrasp_env.pr2.model import bare_pr2
+from transgrasp_env.pr2.names import HEAD_CAMERA, tool_frame
+from transgrasp_env.scene import Scene, build_scene
 from transgrasp_env.sensors import KinectConfig, KinectSensor
 
 OVERVIEW_CAMERA = "overview"
@@ -141,14 +138,9 @@ BASE_BODY = "base_footprint"
 SCENE_DRAWS = 20  # scene seeds drawn at a reset before giving up on the scene options
 SETTLE_LIMIT = 1.0  # s of simulated time at most for the objects to come to rest at reset
 CONTROL_DT = 0.04  # s: 25 Hz, 4 physics steps of 10 ms
-LIFTED = 0.10  # m of the target's bottom above the table for success
-HELD_FORCE = 0.1  # N each pad presses on the target for it to count as held
 OBS_MODES = ("rgbd", "state")
-CONTROL_MODES = ("ee_delta", "joint_pos", "grasp_pose")
 REWARD_TYPES = ("sparse", "dense")
-GRASP_POSITION_LOW = (0.0, -1.5, 0.0)
-GRASP_POSITION_HIGH = (2.0, 1.5, 2.0)
-PAD_SIDES = ("r_", "l_")  # the env's (n_objects, 4) pad forces: r left, r right, l left, l right
+SIDES = ("right", "left")  # pad forces per object: right arm's two pads, then the left's
 _OPTICAL_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # camera pose columns, MuJoCo -> optical
 
 
@@ -156,30 +148,10 @@ class InvalidAction(TransGraspError, ValueError):
     """An action of the wrong shape, or with NaN / infinite entries."""
 
 
-@cache
-def _bare_pr2() -> mujoco.MjModel:
-    return load_pr2()
-
-
-_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-def _pose(xpos: np.ndarray, xmat: np.ndarray) -> np.ndarray:
-    pose = np.empty((4, 4))
-    pose[:3, :3] = xmat.reshape(3, 3)
-    pose[:3, 3] = xpos
-    pose[3] = _LAST_ROW
-    return pose
-
-
 class PR2GlassGraspEnv(gym.Env):
     __doc__ = __doc__
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 25}
-
-    POSITION_STEP = 0.01  # m of tool-frame target motion per unit of ee_delta action
-    ROTATION_STEP = 0.05  # rad per unit of ee_delta action
-    TARGET_LEAD = 0.05  # m: the ee_delta target stays this close to the actual tool frame
 
     def __init__(self, objects: Sequence[str] = THESIS_OBJECTS, n_distractors: int = 3,
                  distractors: Sequence[str] | None = None,
@@ -190,7 +162,7 @@ class PR2GlassGraspEnv(gym.Env):
                  render_mode: str | None = None, render_width: int = 640,
                  render_height: int = 480, scene_cache_size: int = 4) -> None:
         for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
-                                     ("control_mode", control_mode, CONTROL_MODES),
+                                     ("control_mode", control_mode, tuple(CONTROL_MODES)),
                                      ("reward_type", reward_type, REWARD_TYPES)):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
@@ -216,33 +188,32 @@ class PR2GlassGraspEnv(gym.Env):
                                   distance_range=(float(distance_range[0]),
                                                   float(distance_range[1])))
         self.target_rule = target
-        self.obs_mode, self.control_mode, self.reward_type = obs_mode, control_mode, reward_type
+        self.obs_mode, self.reward_type = obs_mode, reward_type
         self.width, self.height = int(width), int(height)
         self.kinect_config = kinect_config
         self.render_mode = render_mode
         self.render_width, self.render_height = int(render_width), int(render_height)
         self.scene_cache_size = int(scene_cache_size)
+        self.control_dt = CONTROL_DT
         self.side = "right"
         self.n_objects = len(self.scene_options["objects"]) + (
             len(self.scene_options["distractors"]) if distractors is not None else n_distractors)
 
-        bare = _bare_pr2()
-        self.robot_nq, self.robot_nv = bare.nq, bare.nv
-        self.robot_joint_names = tuple(bare.joint(j).name for j in range(bare.njnt))
-        self.controlled_joints = (TORSO_JOINT, *arm_joints(self.side))
-        self.max_opening = Gripper(bare, self.side).max_opening
-        self._K = camera_intrinsics(bare, HEAD_CAMERA, self.width, self.height)
-
+        robot = bare_pr2()
+        self.robot_nq, self.robot_nv = robot.nq, robot.nv
+        self.robot_joint_names = tuple(robot.joint(j).name for j in range(robot.njnt))
+        self.controller: ControlMode = CONTROL_MODES[control_mode](self.side)
+        self.control_mode = control_mode
+        self.max_opening = self.controller.max_opening
+        self._K = camera_intrinsics(robot, HEAD_CAMERA, self.width, self.height)
         self.observation_space = self._make_observation_space()
-        self.action_space = self._make_action_space(bare)
+        self.action_space = self.controller.action_space
         self._action_low = self.action_space.low.astype(np.float64)
         self._action_high = self.action_space.high.astype(np.float64)
 
         self._scenes: OrderedDict[int, tuple[Scene, np.ndarray]] = OrderedDict()
         self.scene: Scene | None = None
         self.data: mujoco.MjData | None = None
-        self._ik: ArmIK | None = None
-        self._ik_table: Table | None = None
         self._sensor: KinectSensor | None = None
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
@@ -271,20 +242,6 @@ class PR2GlassGraspEnv(gym.Env):
             return spaces.Dict({**images, **common})
         return spaces.Dict({**common, "object_poses": box((self.n_objects, 4, 4)),
                             "target_pose": box((4, 4))})
-
-    def _make_action_space(self, bare: mujoco.MjModel) -> spaces.Box:
-        if self.control_mode == "ee_delta":
-            return spaces.Box(-1.0, 1.0, (7,), np.float32)
-        if self.control_mode == "joint_pos":
-            # the actuators' ranges: continuous joints (forearm and wrist roll) have none
-            ranges = np.array([bare.actuator_ctrlrange[bare.actuator(j.removesuffix("_joint")).id]
-                               for j in self.controlled_joints])
-            low = np.append(ranges[:, 0], 0.0)
-            high = np.append(ranges[:, 1], self.max_opening)
-            return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
-        low = np.array([*GRASP_POSITION_LOW, -np.pi, -np.pi, -np.pi, 0.0], np.float32)
-        high = np.array([*GRASP_POSITION_HIGH, np.pi, np.pi, np.pi, self.max_opening], np.float32)
-        return spaces.Box(low, high, dtype=np.float32)
 
     # ----------------------------------------------------------------- scene
     def _load_drawn_scene(self) -> None:
@@ -315,26 +272,20 @@ class PR2GlassGraspEnv(gym.Env):
             self._free_renderers()
             self.scene = scene
             model = scene.model
-            self._gripper = Gripper(model, self.side)
-            pads = [model.geom(side + suffix).id
-                    for side in PAD_SIDES for suffix in PAD_SUFFIXES]
+            pads = [model.geom(name).id for side in SIDES for name in pad_geom_names(side)]
             self._pads = PadSqueeze(model, np.array(pads), scene.geom_object, len(scene.objects))
-            own = PAD_SIDES.index(self.side[0] + "_")
-            self._own_pads = np.arange(2 * own, 2 * own + 2)
+            own = 2 * SIDES.index(self.side)
+            self._own_pads = np.arange(own, own + 2)
             self._site = model.site(tool_frame(self.side)).id
             self._base = model.body(BASE_BODY).id
             self._camera = model.camera(HEAD_CAMERA).id
+            self._site_and_camera = (np.array([self._site]), np.array([self._camera]))
             self._bodies = np.array([model.body(o.name).id for o in scene.objects])
             self._break_force = np.array([o.definition.break_force for o in scene.objects])
             self._names = tuple(o.name for o in scene.objects)
             self._kinds = tuple(o.kind for o in scene.objects)
             self._classes = tuple(o.optical_class for o in scene.objects)
-            self._arm_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
-                                            for j in self.controlled_joints])
             self._substeps = max(1, round(CONTROL_DT / model.opt.timestep))
-        if self._ik is None or self._ik_table != scene.table:
-            self._ik = ArmIK(scene.table, self.side, CONTROL_DT)
-            self._ik_table = scene.table
 
     def _settle(self) -> None:
         """Steps the physics, robot holding its home pose, until every object sleeps."""
@@ -359,6 +310,27 @@ class PR2GlassGraspEnv(gym.Env):
                 return i
         raise ValueError(f"target {rule!r} is not in the scene; it has {list(self._names)} "
                          f"(or use 'nearest' / 'random')")
+
+    # ----------------------------------------------------------------- what control modes use
+    @property
+    def target_name(self) -> str:
+        return self._names[self._target]
+
+    def world_from_base(self) -> np.ndarray:
+        return pose_matrix(self.data.xpos[self._base], self.data.xmat[self._base])
+
+    def physics_step(self) -> None:
+        mujoco.mj_step(self.scene.model, self.data)
+        if self.data.ncon == 0:  # most steps nothing touches at all (resting objects sleep)
+            self._forces = self._no_forces
+            return
+        self._forces = self._pads.at(self.scene.model, self.data)
+        if self._forces.any():
+            self._broken |= self._forces.max(axis=1) > self._break_force
+
+    def control_step_done(self) -> None:
+        if self._record:
+            self._frames.append(self.render())
 
     # ----------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -387,13 +359,11 @@ class PR2GlassGraspEnv(gym.Env):
             raise ValueError("record_frames needs render_mode='rgb_array', got "
                              f"{self.render_mode!r}")
         self._broken = np.zeros(self.n_objects, bool)
-        self._no_forces = np.zeros((self.n_objects, 4))
+        self._no_forces = np.zeros((self.n_objects, 2 * len(SIDES)))
         self._no_forces.flags.writeable = False  # shared by every step without contacts
         self._forces = self._no_forces
-        self._q_command = self.data.qpos[:self.robot_nq].copy()
-        self._tool_target = self._tool_world()
-        self._gripper.command(self.scene.model, self.data, self.max_opening)
-        self._grasp_info: dict | None = None
+        self.controller.extra_info = {}
+        self.controller.begin(self)
         self._frames = []
         observation, info = self._observe()
         if self.render_mode == "human":
@@ -405,93 +375,49 @@ class PR2GlassGraspEnv(gym.Env):
             raise ResetNeeded("call reset() before step()")
         action = self._checked(action)
         self._frames = []
-        self._grasp_info = None
-        if self.control_mode == "grasp_pose":
-            self._grasp(action)
-        else:
-            self._command(action)
-            for _ in range(self._substeps):
-                self._physics_step()
-            if self._record:
-                self._frames.append(self.render())
+        self.controller.extra_info = {}
+        self.controller.apply(action, self)
         observation, info = self._observe()
-        success, broken = info["is_success"], info["broken"]
         reward = self._reward(info)
         if self.render_mode == "human":
             self.render()
-        return observation, reward, bool(success or broken), False, info
+        return observation, reward, bool(info["is_success"] or info["broken"]), False, info
 
     def _checked(self, action) -> np.ndarray:
         action = np.asarray(action, dtype=np.float64)
         if action.shape != self.action_space.shape:
             raise InvalidAction(f"{self.control_mode} action must have shape "
                                 f"{self.action_space.shape}, got {action.shape}")
-        clipped, finite = clipped_if_finite(action, self._action_low, self._action_high)
-        if not finite:
+        if not np.isfinite(action).all():
             raise InvalidAction(f"{self.control_mode} action has NaN or infinite entries: "
                                 f"{action.tolist()}")
-        return clipped
-
-    # ----------------------------------------------------------------- control
-    def _tool_world(self) -> np.ndarray:
-        return _pose(self.data.site_xpos[self._site], self.data.site_xmat[self._site])
-
-    def _world_from_base(self) -> np.ndarray:
-        return _pose(self.data.xpos[self._base], self.data.xmat[self._base])
-
-    def _command(self, action: np.ndarray) -> None:
-        model, data = self.scene.model, self.data
-        if self.control_mode == "ee_delta":
-            advance_target(self._tool_target, action, data.site_xpos[self._site],
-                           self.POSITION_STEP, self.ROTATION_STEP, self.TARGET_LEAD)
-            self._q_command = self._ik.step(self._q_command, self._tool_target, move_torso=True)
-            data.ctrl[self._arm_actuators] = self._q_command[self._ik.joint_qpos_addresses]
-            opening = 0.5 * (action[6] + 1.0) * self.max_opening
-        else:
-            data.ctrl[self._arm_actuators] = action[:8]
-            opening = action[8]
-        self._gripper.command(model, data, min(max(float(opening), 0.0), self.max_opening))
-
-    def _physics_step(self) -> None:
-        mujoco.mj_step(self.scene.model, self.data)
-        if self.data.ncon == 0:  # most steps nothing touches at all (resting objects sleep)
-            self._forces = self._no_forces
-            return
-        self._forces = self._pads.at(self.scene.model, self.data)
-        if self._forces.any():
-            self._broken |= self._forces.max(axis=1) > self._break_force
-
-    def _grasp(self, action: np.ndarray) -> None:
-        pose_base, opening = grasp_pose_from_action(action)
-        pose_world = self._world_from_base() @ pose_base
-        sequence = GraspSequence(self.scene, self._names[self._target], self.side, CONTROL_DT,
-                                 grasp_pose=pose_world, opening=opening)
-        while not sequence.done:
-            sequence.update(self.data)
-            for _ in range(self._substeps):
-                self._physics_step()
-                sequence.monitor(self.data)
-            if self._record:
-                self._frames.append(self.render())
-        outcome = sequence.outcome
-        self._broken[self._target] |= outcome.broken
-        info = asdict(outcome)
-        info["stage"] = outcome.stage.value
-        self._grasp_info = info
-        self._q_command = self.data.qpos[:self.robot_nq].copy()
-        self._tool_target = self._tool_world()
+        return np.clip(action, self._action_low, self._action_high)
 
     # ----------------------------------------------------------------- observation
+    def _poses_in_base(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(tool, camera in the optical convention, objects (N, 4, 4)) in the base frame, in
+        one batch (a dozen small numpy calls a step, not three dozen)."""
+        data = self.data
+        rotation = data.xmat[self._base].reshape(3, 3)  # world from base
+        site, camera = self._site_and_camera
+        positions = np.concatenate((data.site_xpos[site], data.cam_xpos[camera],
+                                    data.xpos[self._bodies]))
+        matrices = np.concatenate((data.site_xmat[site], data.cam_xmat[camera],
+                                   data.xmat[self._bodies])).reshape(-1, 3, 3)
+        poses = np.zeros((len(positions), 4, 4))
+        np.matmul(rotation.T, matrices, out=poses[:, :3, :3])
+        poses[:, :3, 3] = (positions - data.xpos[self._base]) @ rotation
+        poses[:, 3, 3] = 1.0
+        poses[1, :3, :3] *= _OPTICAL_SIGNS
+        return poses[0], poses[1], poses[2:]
+
     def _observe(self) -> tuple[dict, dict]:
         data = self.data
-        tool_pose, camera_pose, object_poses = poses_in_base(
-            data.xpos, data.xmat, self._base, data.site_xpos[self._site],
-            data.site_xmat[self._site], data.cam_xpos[self._camera], data.cam_xmat[self._camera],
-            _OPTICAL_SIGNS, self._bodies)
+        tool_pose, camera_pose, object_poses = self._poses_in_base()
         observation = {
             "joint_pos": data.qpos[:self.robot_nq].copy(),
             "joint_vel": data.qvel[:self.robot_nv].copy(),
-            "gripper_opening": np.array([self._gripper.opening(data)]),
+            "gripper_opening": np.array([self.controller.gripper.opening(data)]),
             "tool_pose": tool_pose,
             "camera_K": self._K.copy(),
             "camera_pose": camera_pose,
@@ -511,16 +437,14 @@ class PR2GlassGraspEnv(gym.Env):
             observation["object_poses"] = object_poses
             observation["target_pose"] = object_poses[self._target].copy()
 
-        forces = self._forces[self._target]
-        pad_forces = np.array([forces[self._own_pads[0]], forces[self._own_pads[1]]])
+        pad_forces = self._forces[self._target, self._own_pads]
         lift = float(data.xpos[self._bodies[self._target], 2] - self.scene.table.height)
         broken = bool(self._broken.any())
-        held = bool(pad_forces[0] > HELD_FORCE and pad_forces[1] > HELD_FORCE)
+        grasp = evaluate(lift, pad_forces, broken)
         info = {
-            "is_success": bool(lift >= LIFTED and held and not broken),
+            "is_success": grasp.success,
             "broken": broken,
-            "broken_objects": tuple(n for n, b in zip(self._names, self._broken) if b)
-            if broken else (),
+            "broken_objects": tuple(n for n, b in zip(self._names, self._broken) if b),
             "target": self._names[self._target],
             "target_index": self._target,
             "object_names": self._names,
@@ -531,9 +455,8 @@ class PR2GlassGraspEnv(gym.Env):
             "pad_forces": pad_forces,
             "scene_seed": self.scene.seed,
             **extra,
+            **self.controller.extra_info,
         }
-        if self._grasp_info is not None:
-            info["grasp"] = self._grasp_info
         if self._record:
             info["frames"] = self._frames
         return observation, info

@@ -20,7 +20,8 @@ import numpy as np
 
 from transgrasp_env.asset_paths import pr2_dir
 from transgrasp_env.pr2.description import URDF_PACKAGE_PREFIX, pr2_description_dir, pr2_urdf_path
-from transgrasp_env.pr2.names import BASE_JOINTS, CONTINUOUS_JOINT_SUFFIXES, HEAD_CAMERA
+from transgrasp_env.pr2.names import (BASE_JOINTS, CONTINUOUS_JOINT_SUFFIXES, HEAD_CAMERA,
+                                      max_velocity_name)
 
 # Colours of the real robot: light shells, grey joints, black grippers and head.
 MATERIALS = {
@@ -261,6 +262,17 @@ def _actuators(root: ET.Element, joint_names: list[str]) -> None:
             "forcerange": f"-{GRIPPER_FORCE:g} {GRIPPER_FORCE:g}"})
 
 
+def _velocity_limits(root: ET.Element, joint_names: list[str]) -> None:
+    """The URDF's joint velocity limits, kept in the robot file as custom numerics (MJCF
+    joints have no velocity limit) so that nothing parses the URDF at run time."""
+    velocities = urdf_joint_velocities()
+    custom = ET.SubElement(root, "custom")
+    for name in joint_names:
+        if name in velocities:
+            ET.SubElement(custom, "numeric", {"name": max_velocity_name(name),
+                                              "data": f"{velocities[name]:g}"})
+
+
 def _home_keyframe(root: ET.Element, xml: str) -> None:
     spec = mujoco.MjSpec.from_string(xml)
     spec.meshdir = str(pr2_description_dir())
@@ -314,6 +326,7 @@ def derive_pr2_xml() -> str:
         if eq.get("joint1") not in joint_names:
             equality.remove(eq)
     _actuators(root, joint_names)
+    _velocity_limits(root, joint_names)
     ET.indent(root, space="  ")
     _home_keyframe(root, ET.tostring(root, encoding="unicode"))
     ET.indent(root, space="  ")

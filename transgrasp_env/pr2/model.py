@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from functools import cache
+
 import mujoco
 
 from transgrasp_env.asset_paths import pr2_dir
 from transgrasp_env.pr2.description import pr2_description_dir
+from transgrasp_env.pr2.names import max_velocity_name
 
 MESH_SUBDIR = "meshes/"
 
@@ -29,3 +32,18 @@ def load_pr2_spec() -> mujoco.MjSpec:
 def load_pr2() -> mujoco.MjModel:
     """The compiled PR2 alone, standing on a floor, with its `home` keyframe."""
     return load_pr2_spec().compile()
+
+
+@cache
+def bare_pr2() -> mujoco.MjModel:
+    """One shared compiled PR2 alone (read it, do not change it): the robot's joint layout,
+    actuator ranges and `home` keyframe, which every scene's robot part shares."""
+    return load_pr2()
+
+
+def joint_max_velocity(model: mujoco.MjModel, joint: str) -> float:
+    """The URDF's velocity limit of `joint` (rad/s or m/s), as the robot file keeps it."""
+    numeric = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, max_velocity_name(joint))
+    if numeric < 0:
+        raise ValueError(f"joint {joint!r} has no velocity limit in the robot file")
+    return float(model.numeric_data[model.numeric_adr[numeric]])

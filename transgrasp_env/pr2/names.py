@@ -20,7 +20,8 @@ HEAD_CAMERA_OPTICAL_FRAME = "head_mount_kinect_optical_frame"
 HOME_KEYFRAME = "home"
 
 
-def _prefix(side: Side) -> str:
+def side_prefix(side: Side) -> str:
+    """"r" or "l": the URDF's prefix of one side's names."""
     if side not in SIDE_PREFIX:
         raise ValueError(f"arm side must be 'right' or 'left', got {side!r}")
     return SIDE_PREFIX[side]
@@ -28,19 +29,24 @@ def _prefix(side: Side) -> str:
 
 def arm_joints(side: Side = "right") -> tuple[str, ...]:
     """The seven arm joints of one side, shoulder to wrist."""
-    return tuple(f"{_prefix(side)}_{suffix}" for suffix in ARM_JOINT_SUFFIXES)
+    return tuple(f"{side_prefix(side)}_{suffix}" for suffix in ARM_JOINT_SUFFIXES)
 
 
 def tool_frame(side: Side = "right") -> str:
     """The gripper tool frame (a site), between the finger pads."""
-    return f"{_prefix(side)}_gripper_tool_frame"
+    return f"{side_prefix(side)}_gripper_tool_frame"
 
 
 def gripper_actuator(side: Side = "right") -> str:
     """The one actuator that drives both fingers of a gripper (finger angle, rad)."""
-    return f"{_prefix(side)}_gripper"
+    return f"{side_prefix(side)}_gripper"
 
 
 def gripper_finger_joint(side: Side = "right") -> str:
     """The driven finger joint; the other finger joints follow it through joint equalities."""
-    return f"{_prefix(side)}_gripper_l_finger_joint"
+    return f"{side_prefix(side)}_gripper_l_finger_joint"
+
+
+def max_velocity_name(joint: str) -> str:
+    """The robot file's custom numeric that holds `joint`'s velocity limit (rad/s or m/s)."""
+    return f"{joint}_max_velocity"

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cache
 from pathlib import Path
 
 import mujoco
@@ -15,8 +14,9 @@ from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, projec
 from transgrasp_env.errors import PlacementError, SceneError
 from transgrasp_env.objects import (OPTICAL_CLASSES, THESIS_OBJECTS, ObjectDefinition,
                                     list_objects, load_object)
+from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.head import look_at
-from transgrasp_env.pr2.model import load_pr2, load_pr2_spec
+from transgrasp_env.pr2.model import bare_pr2, load_pr2_spec
 from transgrasp_env.pr2.names import HEAD_CAMERA, HOME_KEYFRAME
 from transgrasp_env.scene.lighting import add_lights
 from transgrasp_env.scene.object_bodies import add_object_assets, add_object_body
@@ -74,14 +74,9 @@ def _definition(source: ObjectSource) -> ObjectDefinition:
     return source if isinstance(source, ObjectDefinition) else load_object(source)
 
 
-@cache
-def _bare_pr2() -> mujoco.MjModel:
-    return load_pr2()
-
-
 def _head_aim(centre: np.ndarray) -> tuple[np.ndarray, tuple[float, float]]:
     """Home qpos of the bare PR2 with the head turned onto `centre`, and the head angles."""
-    model = _bare_pr2()
+    model = bare_pr2()
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEYFRAME).id)
     angles = look_at(model, data, centre)
@@ -92,7 +87,7 @@ def _head_aim(centre: np.ndarray) -> tuple[np.ndarray, tuple[float, float]]:
 
 def _all_in_view(spots: list[Spot], heights: list[float], table: Table, robot_qpos: np.ndarray
                  ) -> bool:
-    model = _bare_pr2()
+    model = bare_pr2()
     data = mujoco.MjData(model)
     data.qpos[:] = robot_qpos
     mujoco.mj_kinematics(model, data)
@@ -194,10 +189,9 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
         name = defn.name if counts[defn.name] == 1 else f"{defn.name}_{seen[defn.name]}"
         position = np.array([*spot.xy, table.height + DROP_HEIGHT])
         add_object_body(spec, defn, name, position, spot.yaw)
-        pose = np.eye(4)
-        pose[:3, :3] = Rotation.from_euler("z", spot.yaw).as_matrix()
-        pose[:3, 3] = position
-        quat_xyzw = Rotation.from_euler("z", spot.yaw).as_quat()
+        turn = Rotation.from_euler("z", spot.yaw)
+        pose = pose_matrix(position, turn.as_matrix())
+        quat_xyzw = turn.as_quat()
         object_qpos += [*position, quat_xyzw[3], *quat_xyzw[:3]]
         placed.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
                                    pose=pose, distance=spot.distance, definition=defn))
@@ -205,7 +199,7 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
     home.qpos = np.concatenate([robot_qpos, object_qpos])
     ctrl = np.array(home.ctrl)
     actuators = [actuator.name for actuator in spec.actuators]  # compiled in this order
-    bare = _bare_pr2()  # the robot's qpos comes first in the scene too
+    bare = bare_pr2()  # the robot's qpos comes first in the scene too
     for joint in ("head_pan_joint", "head_tilt_joint"):
         ctrl[actuators.index(joint.removesuffix("_joint"))] = robot_qpos[
             bare.joint(joint).qposadr[0]]

@@ -7,20 +7,20 @@ from concurrent.futures import ThreadPoolExecutor
 
 import mujoco
 import numpy as np
-from numba import njit
 
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
 from transgrasp_env.objects import OPTICAL_CLASSES
+from transgrasp_env.poses import body_pose
 from transgrasp_env.pr2.names import HEAD_CAMERA
 from transgrasp_env.scene import Scene
 from transgrasp_env.sensors.depth_model import (GLASS, NO_SURFACE, SPECULAR, SurfaceInputs,
                                                 apply_depth_model, geometric_masks)
 from transgrasp_env.sensors.frame import GroundTruth, KinectFrame, ObjectInfo
 from transgrasp_env.sensors.glass_appearance import reflect_glass_pixels
+from transgrasp_env.sensors.kernels import add_sensor_noise, incidence_cosine, surface_normals
 from transgrasp_env.sensors.kinect_config import KinectConfig
 from transgrasp_env.sensors.render_passes import PassRenderer
 from transgrasp_env.sensors.noise_fields import NORMAL_QUANTILES, normal_draws
-from transgrasp_env.sensors.surface_normals import incidence_cosine, surface_normals
 
 
 class KinectSensor:
@@ -54,6 +54,7 @@ class KinectSensor:
         codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
         self._class_of_geom = np.array(codes + [NO_SURFACE], np.uint8)  # index −1: nothing
         self._object_of_geom = np.append(scene.geom_object, -1).astype(np.int16)
+        self._shiny_geom = np.isin(self._class_of_geom, (GLASS, SPECULAR))
         thin = [o.definition.profile.hollow and (o.definition.profile.wall or 1.0)
                 <= self.config.thin_wall for o in scene.objects]
         self._thin_object = np.array(thin + [False], bool)
@@ -81,7 +82,8 @@ class KinectSensor:
 
         rgb, depth = passes.rgb, passes.depth
         if not self.config.ideal:
-            rows, cols = np.divmod(shiny, self.width)
+            rows = shiny // self.width
+            cols = shiny - rows * self.width  # (np.divmod is several times slower)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
             glass = optical.ravel()[shiny] == GLASS
             depth_rng = np.random.default_rng(rng.integers(2**63))  # before the colour thread
@@ -98,7 +100,7 @@ class KinectSensor:
             rgb = colour.result()
 
         objects = tuple(ObjectInfo(name=o.name, kind=o.kind, optical_class=o.optical_class,
-                                   pose=self._body_pose(data, o.name))
+                                   pose=body_pose(data, o.name))
                         for o in self.scene.objects)
         truth = GroundTruth(object_ids=object_ids, geom_ids=passes.geom_ids,
                             optical_class=optical, ideal_depth=passes.depth,
@@ -110,7 +112,9 @@ class KinectSensor:
 
     def _read_ids(self, geom_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per pixel optical class and object index, and the flat indices of shiny pixels."""
-        return _classify(geom_ids, self._class_of_geom, self._object_of_geom, GLASS, SPECULAR)
+        geom = geom_ids.astype(np.intp)  # −1 (nothing): the tables' last entry
+        return (self._class_of_geom.take(geom), self._object_of_geom.take(geom),
+                np.flatnonzero(self._shiny_geom.take(geom)))
 
     def _colour_image(self, rgb: np.ndarray, pixels: np.ndarray, glass: np.ndarray,
                       points: np.ndarray, normals: np.ndarray, data: mujoco.MjData,
@@ -144,14 +148,7 @@ class KinectSensor:
         if self._rgb_noise_table[0] != sigma:  # grey levels added per 16-bit draw
             levels = np.rint(NORMAL_QUANTILES * np.float32(sigma))
             self._rgb_noise_table = (sigma, np.clip(levels, -255, 255).astype(np.int16))
-        return _add_sensor_noise(np.ascontiguousarray(rgb), draws, self._rgb_noise_table[1])
-
-    @staticmethod
-    def _body_pose(data: mujoco.MjData, body: str) -> np.ndarray:
-        pose = np.eye(4)
-        pose[:3, :3] = data.body(body).xmat.reshape(3, 3)
-        pose[:3, 3] = data.body(body).xpos
-        return pose
+        return add_sensor_noise(rgb, draws, self._rgb_noise_table[1])
 
     def close(self) -> None:
         """Frees the renderer; the sensor can capture again afterwards (a new one is made)."""
@@ -167,49 +164,3 @@ class KinectSensor:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _classify(geom_ids, class_of_geom, object_of_geom, glass_code, specular_code):
-    """Optical class and object index of every pixel (geom −1: the tables' last entry), and
-    the flat indices of the glass and specular pixels."""
-    height, width = geom_ids.shape
-    optical = np.empty((height, width), np.uint8)
-    objects = np.empty((height, width), object_of_geom.dtype)
-    shiny = np.empty(height * width, np.int64)
-    count = 0
-    last = len(class_of_geom) - 1
-    for y in range(height):
-        for x in range(width):
-            geom = geom_ids[y, x]
-            if geom < 0:
-                geom = last
-            code = class_of_geom[geom]
-            optical[y, x] = code
-            objects[y, x] = object_of_geom[geom]
-            if code == glass_code or code == specular_code:
-                shiny[count] = y * width + x
-                count += 1
-    return optical, objects, shiny[:count].copy()
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _add_sensor_noise(rgb, draws, levels):
-    """rgb + levels[draw], saturated to uint8, one draw per 2×2 block and channel."""
-    height, width, channels = rgb.shape
-    row_size = width * channels
-    block_size = ((width + 1) // 2) * channels
-    source = rgb.reshape(height, row_size)
-    out = np.empty((height, row_size), np.uint8)
-    offsets = np.empty(row_size, np.int16)
-    for y in range(height):
-        if y % 2 == 0:  # a new row of 2×2 blocks: its grey levels, pixel by pixel
-            block_row = draws[(y // 2) * block_size:]
-            for x in range(width):
-                for c in range(channels):
-                    offsets[x * channels + c] = levels[block_row[(x // 2) * channels + c]]
-        src, dst = source[y], out[y]
-        for k in range(row_size):
-            value = np.int16(src[k]) + offsets[k]
-            value = value if value > 0 else np.int16(0)
-            dst[k] = value if value < 255 else np.int16(255)
-    return out.reshape(height, width, channels)

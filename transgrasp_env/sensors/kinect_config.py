@@ -30,8 +30,8 @@ class KinectConfig:
     # 4. edge dropout at depth discontinuities
     edge_jump: float = 0.03  # relative depth jump (ΔZ / Z) that counts as an edge
     edge_width_px: int = 2
-    edge_dropout: float = 0.3  # a third of the band lost; at 0.5 the table in cluttered
-    # views (seeds 101-103, 12 frames) kept only 0.969-0.971 valid within 3σ, at 0.3 0.978+
+    edge_dropout: float = 0.3  # share of the band's readings lost (much more leaves the
+    # table too few valid readings between the objects of a cluttered view)
     # 5. material response, by optical class
     glass_hole: float = 0.8  # no-reading probability at normal incidence ...
     glass_hole_grazing: float = 1.0  # ... rising to this at grazing incidence
@@ -39,8 +39,9 @@ class KinectConfig:
     thin_wall: float = 0.0012  # m
     glass_behind_noise: float = 0.01  # m, σ of readings of the surface behind the glass
     absorber_hole: float = 0.97
-    specular_mirror_deg: float = 50.0  # no reading within this angle of the mirror direction
-    # (glossy metal, not a perfect mirror: the lobe about the mirror direction is wide)
+    specular_mirror_deg: float = 50.0  # no reading where the surface normal is within this
+    # angle of the viewing ray: there the projector (beside the camera) mirrors into it
+    # (glossy metal, not a perfect mirror: the lobe is wide)
     specular_hole_elsewhere: float = 0.3
     diffuse_dropout: float = 0.002
     blob_px: int = 8  # size of correlated hole blobs

@@ -3,53 +3,39 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from scipy.special import ndtr, ndtri
 
-# The standard normal CDF on [−8, 8] in steps of 1/512, interpolated linearly (error < 2e-7):
-# a table look-up is several times cheaper than erfc per pixel.
+# The standard normal CDF on [−8, 8] in steps of 1/512, interpolated linearly (error < 2e-7).
+# The depth model's hole decisions are made on these values, so they are what a frame of a
+# given seed is: keep the table and its interpolation as they are.
 _CDF_STEPS_PER_SIGMA = 512
 _CDF_RANGE = 8
 _CDF_TABLE = ndtr(np.arange(-_CDF_RANGE * _CDF_STEPS_PER_SIGMA,
                             _CDF_RANGE * _CDF_STEPS_PER_SIGMA + 2) / _CDF_STEPS_PER_SIGMA)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def _normal_cdf(value, table, steps_per_sigma, sigma_range):
-    """Φ(value) from the table (linear interpolation), 0 or 1 beyond ±sigma_range."""
-    position = (value + sigma_range) * steps_per_sigma
-    if not position > 0.0:  # NaN stays NaN, as with Φ itself
-        return 0.0 if position <= 0.0 else np.nan
-    if position >= 2 * sigma_range * steps_per_sigma:
-        return 1.0
-    k = int(position)
-    t = position - k
-    return table[k] + t * (table[k + 1] - table[k])
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _field_at(grid: np.ndarray, blob: float, rows: np.ndarray, cols: np.ndarray,
-              cdf_table: np.ndarray, steps_per_sigma: float, sigma_range: float) -> np.ndarray:
-    """Bilinear interpolation of `grid` at (rows, cols) / blob, rescaled to unit variance,
-    mapped through the normal CDF.
-
-    The weights are products of a row and a column factor, and so is the rescaling
-    (√(w00² + w01² + w10² + w11²) = √((1−fr)² + fr²) · √((1−fc)² + fc²)): both are
-    tabulated per grid row and column position once.
-    """
-    period = int(blob)
-    frac = np.arange(period) / blob
-    norm = 1.0 / np.sqrt((1.0 - frac) ** 2 + frac ** 2)
-    out = np.empty(len(rows), np.float32)
-    for i in range(len(rows)):
-        r0, rk = divmod(rows[i], period)
-        c0, ck = divmod(cols[i], period)
-        fr, fc = frac[rk], frac[ck]
-        top = (1.0 - fc) * grid[r0, c0] + fc * grid[r0, c0 + 1]
-        bottom = (1.0 - fc) * grid[r0 + 1, c0] + fc * grid[r0 + 1, c0 + 1]
-        value = ((1.0 - fr) * top + fr * bottom) * (norm[rk] * norm[ck])
-        out[i] = _normal_cdf(value, cdf_table, steps_per_sigma, sigma_range)
-    return out
+def normal_cdf(value: np.ndarray) -> np.ndarray:
+    """Φ(value), float64, from the table interpolated linearly; 0 or 1 beyond ±8σ, NaN stays NaN."""
+    position = np.asarray(value, np.float64) + float(_CDF_RANGE)
+    position *= float(_CDF_STEPS_PER_SIGMA)
+    end = 2 * _CDF_RANGE * _CDF_STEPS_PER_SIGMA
+    outside = ~(position > 0.0)
+    outside |= position >= end
+    any_outside = bool(outside.any())  # (rare: beyond ±8σ, or NaN)
+    at = np.where(outside, 0.0, position) if any_outside else position
+    k = at.astype(np.intp)
+    t = at - k
+    below = _CDF_TABLE[k]
+    k += 1
+    cdf = _CDF_TABLE[k]
+    cdf -= below
+    cdf *= t
+    cdf += below
+    if any_outside:
+        cdf[position <= 0.0] = 0.0
+        cdf[position >= end] = 1.0
+        cdf[np.isnan(position)] = np.nan
+    return cdf
 
 
 class CorrelatedField:
@@ -65,17 +51,36 @@ class CorrelatedField:
         self._blob = float(blob_px)
         self._grid = rng.standard_normal((height // blob_px + 2, width // blob_px + 2),
                                          dtype=np.float32)
+        # the bilinear weights are products of a row and a column factor, and so is the
+        # rescaling (√(w00² + w01² + w10² + w11²) = √((1−fr)² + fr²) · √((1−fc)² + fc²)):
+        # both tabulated per position within a grid cell
+        self._period = int(blob_px)
+        self._frac = np.arange(self._period) / self._blob
+        self._norm = 1.0 / np.sqrt((1.0 - self._frac) ** 2 + self._frac ** 2)
 
     def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        return _field_at(self._grid, self._blob, np.ascontiguousarray(rows),
-                         np.ascontiguousarray(cols), _CDF_TABLE, float(_CDF_STEPS_PER_SIGMA),
-                         float(_CDF_RANGE))
+        """(N,) float32 field values at pixels (rows, cols)."""
+        rows, cols = np.asarray(rows, np.intp), np.asarray(cols, np.intp)
+        period, grid_width = self._period, self._grid.shape[1]
+        r0, c0 = rows // period, cols // period
+        rk, ck = rows - r0 * period, cols - c0 * period  # (np.divmod is ten times slower)
+        grid = self._grid.ravel()
+        corner = r0 * grid_width
+        corner += c0
+        fr, fc = self._frac[rk], self._frac[ck]
+        gc = 1.0 - fc
+        top = gc * grid[corner] + fc * grid[corner + 1]
+        corner += grid_width
+        bottom = gc * grid[corner] + fc * grid[corner + 1]
+        value = (1.0 - fr) * top
+        value += fr * bottom
+        value *= self._norm[rk] * self._norm[ck]
+        return normal_cdf(value).astype(np.float32)
 
 
 # Inverse-CDF table: a uniform 16-bit draw picks a standard-normal quantile. Four times
 # cheaper than Generator.standard_normal for a frame's worth of noise; tails end at ±4.3σ.
 NORMAL_QUANTILES = ndtri((np.arange(65536) + 0.5) / 65536).astype(np.float32)
-_NORMAL_QUANTILES = NORMAL_QUANTILES
 
 
 def normal_draws(rng: np.random.Generator, count: int) -> np.ndarray:

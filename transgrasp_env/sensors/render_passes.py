@@ -13,7 +13,8 @@ when it looks at a table): the picture is the same and the pass 10-20 % cheaper.
 whose bounding sphere lies wholly outside the camera's view (the PR2's base, its far arm,
 the head around the camera) are left out of both passes: without shadows or reflections
 they cannot touch a pixel, and a software renderer pays for every vertex it is handed.
-Textures are filtered trilinearly, not anisotropically (see
+Both are switches of `PassRenderer` (`skip_hidden_sky`, `cull_out_of_view`, on by
+default). Textures are filtered trilinearly, not anisotropically (see
 `_filter_textures_isotropically`).
 """
 
@@ -24,9 +25,9 @@ from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Callable
 
+import cv2
 import mujoco
 import numpy as np
-from numba import njit
 
 from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import RenderingError
@@ -97,13 +98,10 @@ class _Pass:
                     geom.type = mujoco.mjtGeom.mjGEOM_NONE  # mjr_render draws nothing for it
         mujoco.mjr_render(self._rect, self._scene, self._context)
         mujoco.mjr_readPixels(self.colour, self.window_depth, self._rect, self._context)
-        depth = np.empty(self.window_depth.shape, np.float32)
-        _metres(self.window_depth, self._c, self._d, depth)
+        depth = _metres(self.window_depth, self._c, self._d)
         if not self._segmentation:
             return np.flipud(self.colour).copy(), depth
-        geom_ids = np.empty(self.window_depth.shape, np.int32)
-        _geom_ids(self.colour, self.geom_of_segment(), geom_ids)
-        return depth, geom_ids
+        return depth, _geom_ids(self.colour, self.geom_of_segment())
 
     def geom_of_segment(self) -> np.ndarray:
         """Lookup from segmentation colour (segid + 1, 0 = nothing) to geom id, −1 if none."""
@@ -158,7 +156,11 @@ class _InlineExecutor(Executor):
 class PassRenderer:
     """Offscreen renderer for one camera at one resolution; create lazily, `close()` when done."""
 
-    def __init__(self, model: mujoco.MjModel, camera_id: int, width: int, height: int) -> None:
+    def __init__(self, model: mujoco.MjModel, camera_id: int, width: int, height: int,
+                 cull_out_of_view: bool = True, skip_hidden_sky: bool = True) -> None:
+        """`cull_out_of_view`: leave out of both passes the geoms `geoms_out_of_view` names;
+        `skip_hidden_sky`: leave the skybox out of the lit pass where `sky_in_view` is False.
+        Neither changes a picture; both make it cheaper on a software renderer."""
         from mujoco import gl_context  # imported late: the GL backend is chosen at import
 
         windowed = gl_context.GLContext.__module__.endswith("glfw")
@@ -173,6 +175,7 @@ class PassRenderer:
             raise ValueError(f"{width}x{height} exceeds the model's offscreen buffer "
                              f"{buffer[0]}x{buffer[1]} (<visual><global offwidth/offheight>)")
         self._width, self._height = width, height
+        self.cull_out_of_view, self.skip_hidden_sky = bool(cull_out_of_view), bool(skip_hidden_sky)
         self._threads: list[Executor] = [
             _InlineExecutor() if windowed else
             ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"transgrasp-{name}-pass")
@@ -186,18 +189,18 @@ class PassRenderer:
         half_height = np.tan(np.deg2rad(model.cam_fovy[camera_id]) / 2)
         self._corner_rays = np.array([[sx * half_height * width / height, sy * half_height, -1.0]
                                       for sx in (-1, 1) for sy in (-1, 1)])
-        self._view_planes = _view_planes(camera_intrinsics(model, camera_id, width, height),
+        self._view_planes = view_planes(camera_intrinsics(model, camera_id, width, height),
                                          width, height)
         # planes (radius 0) are never left out; the margin covers float32 vertices
         self._cull_radius = np.where(model.geom_rbound > 0, model.geom_rbound + 1e-3, np.inf)
 
-    def _geoms_out_of_view(self, data: mujoco.MjData) -> np.ndarray:
+    def geoms_out_of_view(self, data: mujoco.MjData) -> np.ndarray:
         """(ngeom,) bool: geoms whose bounding sphere lies wholly outside the view frustum."""
         rotation = data.cam_xmat[self._camera_id].reshape(3, 3)
         in_camera = (data.geom_xpos - data.cam_xpos[self._camera_id]) @ rotation
         return np.any(in_camera @ self._view_planes.T > self._cull_radius[:, None], axis=1)
 
-    def _sky_in_view(self, data: mujoco.MjData) -> bool:
+    def sky_in_view(self, data: mujoco.MjData) -> bool:
         """False when every corner ray of the view meets the floor (z = 0) within
         SKY_HIDDEN_WITHIN: the view is then floor and what stands on it, the sky hidden."""
         if self._floor is None:
@@ -220,15 +223,16 @@ class PassRenderer:
         still be drawing), its result in `RenderedPasses.read_ids`."""
         if not self._threads:
             raise RenderingError("this renderer was closed")
-        hidden = self._geoms_out_of_view(data)
-        lit = self._threads[0].submit(self._lit.render, data, self._sky_in_view(data), hidden)
+        hidden = self.geoms_out_of_view(data) if self.cull_out_of_view else None
+        skybox = self.sky_in_view(data) if self.skip_hidden_sky else True
+        lit = self._threads[0].submit(self._lit.render, data, skybox, hidden)
         segmentation = self._threads[1].submit(self._segmentation_and_ids, data, hidden, read_ids)
         rgb, behind = lit.result()
         depth, geom_ids, read = segmentation.result()
         return RenderedPasses(rgb=rgb, depth=depth, depth_behind_glass=behind, geom_ids=geom_ids,
                               read_ids=read)
 
-    def _segmentation_and_ids(self, data: mujoco.MjData, hidden: np.ndarray,
+    def _segmentation_and_ids(self, data: mujoco.MjData, hidden: np.ndarray | None,
                               read_ids: Callable[[np.ndarray], Any] | None):
         depth, geom_ids = self._segmentation.render(data, True, hidden)
         return depth, geom_ids, None if read_ids is None else read_ids(geom_ids)
@@ -240,7 +244,7 @@ class PassRenderer:
         self._threads = []
 
 
-def _view_planes(K: np.ndarray, width: int, height: int) -> np.ndarray:
+def view_planes(K: np.ndarray, width: int, height: int) -> np.ndarray:
     """(5, 3) outward unit normals of the planes bounding the view, in MuJoCo's camera frame
     (x right, y up, looking down −z): four sides through the pixel grid's outer edges, and
     the image plane (nothing behind the camera is seen)."""
@@ -264,25 +268,24 @@ def _floor_half_extent(model: mujoco.MjModel) -> np.ndarray | None:
     return None
 
 
-@njit(cache=True, nogil=True)
-def _metres(window_depth, c, d, depth):
-    """Window depths to metres (NaN at the far plane), rows flipped to run top to bottom."""
-    height = window_depth.shape[0]
-    for y in range(height):
-        row = height - 1 - y
-        for x in range(window_depth.shape[1]):
-            z = window_depth[row, x]
-            depth[y, x] = d / (z + c) if z > 0 else np.nan
+
+def _metres(window_depth: np.ndarray, c: np.float32, d: np.float32) -> np.ndarray:
+    """Window depths (float32) to metres, d / (z + c), NaN at the far plane (z = 0); rows
+    flipped to run top to bottom."""
+    z = np.flipud(window_depth)
+    with np.errstate(divide="ignore"):
+        depth = d / (z + c)
+    depth[~(z > 0)] = np.nan
+    return depth
 
 
-@njit(cache=True, nogil=True)
-def _geom_ids(id_colours, lut, geom_ids):
-    """Segmentation colours to geom ids (−1: nothing), rows flipped to run top to bottom."""
-    height = id_colours.shape[0]
-    last = len(lut) - 1
-    for y in range(height):
-        row = height - 1 - y
-        for x in range(id_colours.shape[1]):
-            segid = (np.int32(id_colours[row, x, 0]) | (np.int32(id_colours[row, x, 1]) << 8)
-                     | (np.int32(id_colours[row, x, 2]) << 16))
-            geom_ids[y, x] = lut[min(segid, last)]
+def _geom_ids(id_colours: np.ndarray, lut: np.ndarray) -> np.ndarray:
+    """Segmentation colours (H, W, 3) uint8 to geom ids (−1: nothing) through `lut`
+    (colour r | g << 8 | b << 16 = segid + 1, beyond the table: its last entry); rows
+    flipped to run top to bottom."""
+    height, width = id_colours.shape[:2]
+    # RGBA (alpha 255) read as little-endian uint32 is r | g << 8 | b << 16 | 255 << 24
+    segid = cv2.cvtColor(id_colours, cv2.COLOR_RGB2RGBA).view("<u4").reshape(height, width)
+    segid &= 0xFFFFFF
+    np.minimum(segid, len(lut) - 1, out=segid)
+    return lut.take(segid[::-1].astype(np.intp))

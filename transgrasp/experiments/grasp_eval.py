@@ -20,11 +20,12 @@ import mujoco
 
 from transgrasp_env.control import run_grasp
 from transgrasp_env.errors import SceneError
-from transgrasp_env.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.placement import placement_range
+from transgrasp.experiments.results_log import run_resumable, write_results
 from transgrasp_env.objects import THESIS_OBJECTS
 from transgrasp_env.scene import build_scene
 
-DISTANCE_BANDS = ((0.4, 0.6), (0.5, 0.8), (0.6, 0.9))
+PLACEMENT_RANGES = ((0.4, 0.6), (0.5, 0.8), (0.6, 0.9))  # m from the robot, by seed
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class GraspEvalConfig:
 
 def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     """All five thesis objects of one scene, each grasped from a fresh start."""
-    band = DISTANCE_BANDS[seed % len(DISTANCE_BANDS)]
+    band = placement_range(seed, PLACEMENT_RANGES)
     try:
         scene = build_scene(seed, n_distractors=config.distractors, distance_range=band)
     except SceneError as exc:

@@ -78,7 +78,7 @@ def _detect(args: argparse.Namespace) -> int:
     frame = read_rgbd(args.rgb, args.depth, args.intrinsics)
     models = ()
     if args.models:
-        from transgrasp_env.experiments.detection_eval import glass_models
+        from transgrasp.experiments.detection_eval import glass_models
         models = glass_models(args.models)
     detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -99,8 +99,8 @@ def _detect(args: argparse.Namespace) -> int:
 def _eval_detection(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from transgrasp_env.experiments import DetectionEvalConfig, run_detection_eval
-    from transgrasp_env.experiments.detection_eval import markdown_table
+    from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
+    from transgrasp.experiments.detection_eval import markdown_table
 
     config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                                  width=args.width, height=args.height,
@@ -114,7 +114,7 @@ def _eval_detection(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from transgrasp_env.demo import run_demo
+    from transgrasp.demo import run_demo
 
     summary = run_demo(args.seed, args.out, args.width, args.height)
     verdict = "success" if summary["success"] else f"failed ({summary['reason']})"
@@ -127,7 +127,7 @@ def _demo(args: argparse.Namespace) -> int:
 def _eval_grasp(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from transgrasp_env.experiments.grasp_eval import (GraspEvalConfig, markdown_table,
+    from transgrasp.experiments.grasp_eval import (GraspEvalConfig, markdown_table,
                                                        run_grasp_eval)
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start,

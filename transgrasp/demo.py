@@ -16,6 +16,7 @@ import gymnasium as gym
 import imageio.v3 as iio
 import numpy as np
 
+from policies import OracleGraspPolicy
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 
 FPS = 25
@@ -24,8 +25,6 @@ GIF_EVERY = 4  # frames: the gif runs at 6.25 fps, at half the video's size
 
 def run_demo(seed: int, out: Path, width: int = 320, height: int = 240) -> dict:
     """Runs the episode, writes the files, returns the summary."""
-    from policies import OracleGraspPolicy
-
     out = Path(out)
     start = time.perf_counter()
     env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",

@@ -20,12 +20,13 @@ import numpy as np
 
 from perception.detection import UprightModel, detect
 from transgrasp_env.errors import SceneError
-from transgrasp_env.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.placement import placement_range
+from transgrasp.experiments.results_log import run_resumable, write_results
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects, load_object
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
 
-DISTANCE_BANDS = ((0.45, 0.7), (0.6, 0.9), (0.8, 1.2))  # m, cycled through by seed
+PLACEMENT_RANGES = ((0.45, 0.7), (0.6, 0.9), (0.8, 1.2))  # m from the robot, by seed
 THESIS_TABLE_6_1 = {"lysenkov": {"recall": 0.8611, "precision": 0.3824},
                     "thesis": {"recall": 0.8611, "precision": 0.9393}}
 # what each evaluated method runs: detect()'s method, and whether it is given the glass models
@@ -126,7 +127,7 @@ def _scene_for(seed: int, config: DetectionEvalConfig):
     rng = np.random.default_rng([seed, 61])  # distractor choice: its own stream of the seed
     dark = list(rng.choice(list_objects("absorber"), config.dark_distractors, replace=False))
     shiny = list(rng.choice(list_objects("specular"), config.shiny_distractors, replace=False))
-    band = DISTANCE_BANDS[seed % len(DISTANCE_BANDS)]
+    band = placement_range(seed, PLACEMENT_RANGES)
     return build_scene(seed, objects=THESIS_OBJECTS, distractors=dark + shiny,
                        distance_range=band), band
 
