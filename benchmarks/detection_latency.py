@@ -18,9 +18,8 @@ import numpy as np  # noqa: E402
 
 import transgrasp_env  # noqa: E402,F401  (before mujoco)
 import mujoco  # noqa: E402
-from perception import detect  # noqa: E402
 from transgrasp_env import build_scene  # noqa: E402
-from transgrasp.experiments.detection_eval import EVAL_METHODS, glass_models  # noqa: E402
+from transgrasp.experiments.detection_eval import EVAL_METHODS, run_method  # noqa: E402
 from transgrasp_env.sensors import KinectSensor  # noqa: E402
 
 TARGET_MS = 100.0
@@ -44,14 +43,12 @@ def main() -> None:
     args = parser.parse_args()
     cv2.setNumThreads(1)  # one core
     frames = [render(seed) for seed in range(args.frames)]
-    models = glass_models()
     timings = {method: {stage: [] for stage in STAGES} for method in EVAL_METHODS}
     for frame in frames:
         runs: dict[str, list[dict]] = {method: [] for method in EVAL_METHODS}
         for _ in range(args.repeats):  # methods interleaved: each meets the same machine
-            for method, (name, with_models) in EVAL_METHODS.items():
-                runs[method].append(detect(frame.rgb, frame.depth, frame.K, name,
-                                           models=models if with_models else ()).timings)
+            for method in EVAL_METHODS:
+                runs[method].append(run_method(method, frame.rgb, frame.depth, frame.K).timings)
         for method, method_runs in runs.items():
             # the fastest of the repeats: what the code costs, not what this shared
             # machine's neighbours cost at that moment

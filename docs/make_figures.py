@@ -16,10 +16,10 @@ import imageio.v3 as iio
 import mujoco
 import numpy as np
 
-from perception import detect, overlay_picture
+from perception import detect, estimate_poses, overlay_picture, pose_picture
 from transgrasp_env import build_scene
-from transgrasp.experiments.detection_eval import (EVAL_METHODS, DetectionEvalConfig,
-                                                       eval_frame, glass_models)
+from transgrasp.experiments.detection_eval import DetectionEvalConfig, eval_frame, run_method
+from transgrasp_env.objects import glass_pose_models
 from transgrasp_env.sensors import KinectSensor
 from transgrasp_env.control import run_grasp
 from transgrasp_env.sensors.preview import frame_picture, object_picture
@@ -57,12 +57,22 @@ def detection_picture(path: Path, seed: int = 1002) -> None:
     frame, _ = eval_frame(seed, DetectionEvalConfig())
     holes = frame.rgb.copy()
     holes[np.isnan(frame.depth)] = (220, 40, 40)
-    panels = [holes] + [overlay_picture(frame.rgb, detect(frame.rgb, frame.depth, frame.K,
-                                                          method=EVAL_METHODS[m][0],
-                                                          models=glass_models()
-                                                          if EVAL_METHODS[m][1] else ()))
+    panels = [holes] + [overlay_picture(frame.rgb, run_method(m, frame.rgb, frame.depth, frame.K))
                         for m in ("thesis", "thesis_models", "lysenkov")]
     iio.imwrite(path, np.hstack(panels)[::2, ::2])
+    print(f"wrote {path}")
+
+
+def pose_figure(path: Path, seed: int = 1002) -> None:
+    """Our estimator | the thesis's, on one held-out scene: each detected glass object's
+    recognised model outlined where it was placed, with its name and score."""
+    frame, _ = eval_frame(seed, DetectionEvalConfig())
+    models = glass_pose_models("all")
+    detection = detect(frame.rgb, frame.depth, frame.K, models=models)
+    panels = [pose_picture(frame.rgb, estimate_poses(frame.rgb, frame.depth, frame.K, models,
+                                                     method=method, detection=detection),
+                           models, frame.K) for method in ("ours", "thesis")]
+    iio.imwrite(path, np.hstack(panels))
     print(f"wrote {path}")
 
 
@@ -81,6 +91,7 @@ def main() -> None:
         iio.imwrite(path, object_picture(frame, names.index(name)))
         print(f"wrote {path}")
     detection_picture(DOCS / "detection.png")
+    pose_figure(DOCS / "pose.png")
     grasp_video(DOCS / "grasp.gif")
 
 

@@ -1,11 +1,16 @@
-"""Pictures and JSON of a detection: green silhouettes on the colour image (thesis Fig. 6.3)."""
+"""Pictures and JSON of a detection (green silhouettes on the colour image, thesis Fig. 6.3)
+and of pose estimates (the fitted models outlined and named)."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import cv2
 import numpy as np
 
 from perception.detection import Detection
+from perception.pose import ObjectEstimate
+from perception.pose_model import PoseModel, silhouette
 
 REJECTED_RGB = (255, 0, 0)
 ACCEPTED_RGB = (0, 255, 0)
@@ -49,3 +54,37 @@ def detection_to_json(detection: Detection) -> dict:
             "rejected": [dict(_candidate_json(c), reason=reason)
                          for c, reason in detection.rejected],
             "timings": {k: float(v) for k, v in detection.timings.items()}}
+
+
+ESTIMATE_RGB = (255, 200, 0)
+
+
+def pose_picture(rgb: np.ndarray, estimates: Sequence[ObjectEstimate],
+                 models: Sequence[PoseModel], K: np.ndarray) -> np.ndarray:
+    """uint8 RGB copy of `rgb` with each estimate's model outlined where it was placed, and
+    its name and score beside it."""
+    picture = rgb.copy()
+    by_name = {model.name: model for model in models}
+    for estimate in estimates:
+        model = by_name.get(estimate.model)
+        if model is None:
+            raise ValueError(f"estimate of {estimate.model!r}, which is not among the models")
+        shape, (row, col) = silhouette(model, estimate.camera_from_object, K)
+        contours, _ = cv2.findContours(shape.astype(np.uint8), cv2.RETR_EXTERNAL,
+                                       cv2.CHAIN_APPROX_SIMPLE, offset=(col, row))
+        cv2.polylines(picture, contours, True, ESTIMATE_RGB, 1, cv2.LINE_AA)
+        label = f"{estimate.model} {estimate.score:.2f}"
+        origin = (max(col, 0), max(row - 4, 10))
+        cv2.putText(picture, label, origin, cv2.FONT_HERSHEY_SIMPLEX, 0.35, (0, 0, 0), 2,
+                    cv2.LINE_AA)
+        cv2.putText(picture, label, origin, cv2.FONT_HERSHEY_SIMPLEX, 0.35, ESTIMATE_RGB, 1,
+                    cv2.LINE_AA)
+    return picture
+
+
+def estimates_to_json(estimates: Sequence[ObjectEstimate]) -> list[dict]:
+    """Plain-JSON view of pose estimates: model, score, 4×4 camera_from_object, runners-up."""
+    return [{"model": e.model, "score": float(e.score), "method": e.method,
+             "camera_from_object": np.round(e.camera_from_object, 6).tolist(),
+             "alternatives": [{"model": name, "score": float(score)}
+                              for name, score in e.alternatives]} for e in estimates]

@@ -55,5 +55,14 @@ def test_detect_command_on_a_recorded_frame_with_and_without_models(tmp_path, ca
     assert free["candidates"] and known["candidates"]
     assert all("model_fit" in c["scores"] for c in known["candidates"])
     assert not any("model_fit" in c["scores"] for c in free["candidates"])
+    # with models every candidate is recognised and placed, in front of the camera
+    assert "estimates" not in free and len(known["estimates"]) == len(known["candidates"])
+    for estimate in known["estimates"]:
+        assert estimate["model"] in ("goblet_a", "goblet_b", "beaker_250ml",
+                                     "graduated_cylinder_100ml", "test_tube_16x150")
+        pose = np.array(estimate["camera_from_object"])
+        assert pose.shape == (4, 4) and 0.3 < pose[2, 3] < 2.0 and 0 <= estimate["score"] <= 1
+    assert main([*arguments, "--out", str(tmp_path / "all"), "--models", "all"]) == 0
+    assert "in the camera frame" in capsys.readouterr().out
     assert main([*arguments, "--out", str(tmp_path / "bad"), "--models", "no_such_glass"]) == 2
     assert "no_such_glass" in capsys.readouterr().err

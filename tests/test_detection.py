@@ -15,9 +15,9 @@ from perception.detection.candidates import depth_holes
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask, perimeter_curve
 from perception.detection.hole_split import split_holes
-from perception.detection.overlap_split import separate_overlapping
+from perception.detection.model_fit import explain_silhouette, feet_behind_pixel, rank_models
 from perception.detection.table_plane import TablePlane, fit_table_plane
-from perception.detection.upright_models import UprightModel, feet_behind_pixel, silhouette
+from perception.pose_model import PoseModel, silhouette, upright_pose
 from perception.detection.transparency import (darkening, see_through_fraction,
                                                transparency_scores)
 
@@ -306,8 +306,8 @@ def test_a_glass_hole_alone_is_not_split() -> None:
 
 # --- known models: overlapping glass (ADDED) ---------------------------------------------
 
-BEAKER = UprightModel("beaker", np.array([[0.035, 0.0], [0.035, 0.095]]))
-TUBE = UprightModel("tube", np.array([[0.015, 0.0], [0.008, 0.01], [0.008, 0.15]]))
+BEAKER = PoseModel.from_profile("beaker", np.array([[0.035, 0.0], [0.035, 0.095]]))
+TUBE = PoseModel.from_profile("tube", np.array([[0.015, 0.0], [0.008, 0.01], [0.008, 0.15]]))
 
 
 def _table() -> TablePlane:
@@ -319,11 +319,15 @@ def _table() -> TablePlane:
                       inlier_count=1000)
 
 
-def _standing(model: UprightModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
+def _foot(model: PoseModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
+    (foot,) = feet_behind_pixel(u, v, plane, K, np.array([model.foot_radius]), plane.frame)
+    return foot
+
+
+def _standing(model: PoseModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
     """Full-frame (240 x 320) silhouette of `model` whose foot's front is seen at (u, v)."""
-    frame = plane.frame
-    (foot,) = feet_behind_pixel(u, v, plane, K, np.array([model.foot_radius]), frame)
-    template, (row, col) = silhouette(model, foot, frame, K)
+    foot = _foot(model, u, v, plane)
+    template, (row, col) = silhouette(model, upright_pose(foot, plane.frame), K)
     out = np.zeros((240, 320), bool)
     out[row:row + template.shape[0], col:col + template.shape[1]] = template
     return out
@@ -341,45 +345,56 @@ def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> No
     tube = _standing(TUBE, 168, 178, plane)  # behind, to the right, overlapping in the image
     merged = beaker | tube
     assert np.count_nonzero(beaker & tube) > 50
-    fit = separate_overlapping(merged, _box(merged), plane, K, (BEAKER, TUBE), CONFIG)
+    fit = explain_silhouette(merged, _box(merged), plane, K, (BEAKER, TUBE), CONFIG)
     assert len(fit.pieces) == 2
     front, back = fit.pieces
     assert _iou(front, beaker) > 0.85  # the nearer beaker keeps the shared pixels
     assert _iou(back, tube & ~beaker) > 0.7
     assert np.array_equal(front | back, merged)
+    # each piece comes with the object fitted to it, standing where it stands
+    assert [p.model.name for p in fit.placements] == ["beaker", "tube"]
+    for placement, model, (u, v) in zip(fit.placements, (BEAKER, TUBE), ((150, 200), (168, 178))):
+        error = np.linalg.norm(placement.camera_from_object[:3, 3] - _foot(model, u, v, plane))
+        assert error < 0.015, (model.name, error)
 
 
 def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
     plane = _table()
     beaker = _standing(BEAKER, 150, 200, plane)
     strict = dataclasses.replace(CONFIG, overlap_min_exclusive=0.95, overlap_fit_size=8)
-    assert len(separate_overlapping(beaker, _box(beaker), plane, K, (BEAKER, TUBE),
+    assert len(explain_silhouette(beaker, _box(beaker), plane, K, (BEAKER, TUBE),
                                     strict).pieces) == 1
     speck = np.zeros((240, 320), bool)
     speck[100:102, 100:103] = True
-    fit = separate_overlapping(speck, _box(speck), plane, K, (BEAKER, TUBE), CONFIG)
+    fit = explain_silhouette(speck, _box(speck), plane, K, (BEAKER, TUBE), CONFIG)
     assert fit.pieces[0] is speck and 0.0 <= fit.iou < CONFIG.overlap_min_fit
 
 
 def test_two_objects_may_not_stand_inside_each_other() -> None:
-    from perception.detection.overlap_split import _apart
-
+    """A tube whose foot would stand inside the beaker is not a second object: the
+    silhouette stays whole; the same tube standing clear of it is split off."""
     plane = _table()
-    here = _standing(BEAKER, 150, 200, plane)
-    near = _standing(TUBE, 158, 196, plane)  # its foot inside the beaker's
-    far = _standing(TUBE, 200, 170, plane)
-    assert not _apart((here, BEAKER), (near, TUBE), (0, 0), 1.0, plane, K, 0.8)
-    assert _apart((here, BEAKER), (far, TUBE), (0, 0), 1.0, plane, K, 0.8)
+    beaker = _standing(BEAKER, 150, 200, plane)
+    inside = beaker | _standing(TUBE, 158, 196, plane)  # its foot inside the beaker's
+    eager = dataclasses.replace(CONFIG, overlap_min_gain=0.01, overlap_min_exclusive=0.1,
+                                min_area=50)
+    assert len(explain_silhouette(inside, _box(inside), plane, K, (BEAKER, TUBE),
+                                  eager).pieces) == 1
+    anywhere = dataclasses.replace(eager, overlap_min_separation=0.0)
+    assert len(explain_silhouette(inside, _box(inside), plane, K, (BEAKER, TUBE),
+                                  anywhere).pieces) == 2
 
 
 def test_one_glass_silhouette_stays_whole_and_a_shadow_strip_fits_no_model() -> None:
     plane = _table()
     beaker = _standing(BEAKER, 150, 200, plane)
-    fit = separate_overlapping(beaker, _box(beaker), plane, K, (BEAKER, TUBE), CONFIG)
+    fit = explain_silhouette(beaker, _box(beaker), plane, K, (BEAKER, TUBE), CONFIG)
     assert len(fit.pieces) == 1 and fit.iou > 0.9
+    ranked = rank_models(beaker, _box(beaker), plane, K, (TUBE, BEAKER), CONFIG)
+    assert [p.model.name for p in ranked] == ["beaker", "tube"] and ranked[0].iou > 0.9
     strip = np.zeros((240, 320), bool)
     strip[196:204, 60:200] = True  # a long low strip along the table, like a shadow
-    fit = separate_overlapping(strip, _box(strip), plane, K, (BEAKER, TUBE), CONFIG)
+    fit = explain_silhouette(strip, _box(strip), plane, K, (BEAKER, TUBE), CONFIG)
     assert fit.pieces[0] is strip and fit.iou < CONFIG.overlap_min_fit
 
 
@@ -425,11 +440,11 @@ def test_detection_does_not_depend_on_opencvs_global_random_state() -> None:
                                                              for c, _ in again.rejected]
 
 
-def test_models_must_be_upright_models() -> None:
-    with pytest.raises(TypeError, match="UprightModel"):
+def test_models_must_be_pose_models() -> None:
+    with pytest.raises(TypeError, match="PoseModel"):
         detect(textured_background(), np.ones((240, 320), np.float32), K, models=["goblet"])
     with pytest.raises(ValueError, match="profile"):
-        UprightModel("flat", np.array([0.03, 0.1]))
+        PoseModel("flat", np.zeros((20, 3)), profile=np.array([0.03, 0.1]))
 
 
 def test_see_through_config_is_validated():

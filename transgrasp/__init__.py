@@ -7,6 +7,10 @@ names load on first use, so `transgrasp --help` starts without the simulator.
 from __future__ import annotations
 
 import importlib
+import os
+
+# Headless by default, as `transgrasp_env` chooses it: before anything here imports mujoco.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 _LAZY = {"main": "transgrasp.cli", "run_demo": "transgrasp.demo"}
 

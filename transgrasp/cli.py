@@ -71,45 +71,39 @@ def _detect(args: argparse.Namespace) -> int:
 
     import imageio.v3 as iio
 
-    from perception import read_rgbd
-    from perception.detection import detect
-    from perception.overlay import detection_to_json, overlay_picture
+    from perception import (detect, detection_to_json, estimate_poses, estimates_to_json,
+                            overlay_picture, pose_picture, read_rgbd)
+    from transgrasp_env.objects import glass_pose_models
 
     frame = read_rgbd(args.rgb, args.depth, args.intrinsics)
     models = ()
     if args.models:
-        from transgrasp.experiments.detection_eval import glass_models
-        models = glass_models(args.models)
+        models = glass_pose_models("all" if args.models == ["all"] else args.models)
     detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models)
+    result = detection_to_json(detection)
+    picture = overlay_picture(frame.rgb, detection)
+    estimates = []
+    if models:
+        estimates = estimate_poses(frame.rgb, frame.depth, frame.K, models, method=args.pose,
+                                   detection=detection)
+        result["estimates"] = estimates_to_json(estimates)
+        picture = pose_picture(picture, estimates, models, frame.K)
     args.out.mkdir(parents=True, exist_ok=True)
     stem = args.rgb.stem.removesuffix("_rgb")
     overlay_path = args.out / f"{stem}_{args.method}_overlay.png"
     json_path = args.out / f"{stem}_{args.method}_candidates.json"
-    iio.imwrite(overlay_path, overlay_picture(frame.rgb, detection))
-    json_path.write_text(json.dumps(detection_to_json(detection), indent=2) + "\n")
+    iio.imwrite(overlay_path, picture)
+    json_path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"{args.method}: {len(detection.candidates)} transparent candidates, "
           f"{len(detection.rejected)} rejected, {1e3 * detection.timings['total']:.0f} ms")
     for reject, reason in detection.rejected:
         x, y, w, h = reject.bbox
         print(f"  rejected region at ({x}, {y}) {w}x{h}: {reason}")
+    for estimate in estimates:
+        x, y, z = estimate.camera_from_object[:3, 3]
+        print(f"  {estimate.model} (score {estimate.score:.2f}) at ({x:.3f}, {y:.3f}, {z:.3f}) m "
+              f"in the camera frame")
     print(f"wrote {overlay_path}, {json_path}")
-    return 0
-
-
-def _eval_detection(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
-    from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
-    from transgrasp.experiments.detection_eval import markdown_table
-
-    config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
-                                 width=args.width, height=args.height,
-                                 methods=tuple(args.methods))
-    with tqdm(total=config.scenes, desc="detection eval", unit="scene") as bar:
-        summary = run_detection_eval(config, args.out, progress=bar.update)
-    print(markdown_table(summary))
-    print(f"wrote {args.out} and {args.out.with_suffix('.md')} "
-          f"(per-scene log {args.out.with_suffix('.scenes.jsonl')}: rerun to resume)")
     return 0
 
 
@@ -124,20 +118,47 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _eval_grasp(args: argparse.Namespace) -> int:
+def _run_experiment(name: str, config, run, markdown, out: Path) -> dict:
+    """Runs (or resumes) an experiment under one progress bar; prints its table and files."""
     from tqdm import tqdm
 
+    with tqdm(total=config.scenes, desc=f"{name} eval", unit="scene") as bar:
+        summary = run(config, out, progress=bar.update)
+    print(markdown(summary))
+    written = sorted(p.name for p in out.parent.glob(f"{out.stem}.*") if p.suffix != ".jsonl")
+    print(f"wrote {', '.join(written)} in {out.parent} (per-scene log "
+          f"{out.with_suffix('.scenes.jsonl').name}: rerun to resume)")
+    return summary
+
+
+def _eval_detection(args: argparse.Namespace) -> int:
+    from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
+    from transgrasp.experiments.detection_eval import markdown_table
+
+    methods = {} if args.methods is None else {"methods": tuple(args.methods)}
+    config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                                 width=args.width, height=args.height, **methods)
+    _run_experiment("detection", config, run_detection_eval, markdown_table, args.out)
+    return 0
+
+
+def _eval_pose(args: argparse.Namespace) -> int:
+    from transgrasp.experiments.pose_eval import PoseEvalConfig, markdown_table, run_pose_eval
+
+    config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                            objects=args.objects, methods=tuple(args.methods))
+    _run_experiment("pose", config, run_pose_eval, markdown_table, args.out)
+    return 0
+
+
+def _eval_grasp(args: argparse.Namespace) -> int:
     from transgrasp.experiments.grasp_eval import (GraspEvalConfig, markdown_table,
-                                                       run_grasp_eval)
+                                                   run_grasp_eval)
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                              distractors=args.distractors)
-    with tqdm(total=config.scenes, desc="grasp eval", unit="scene") as bar:
-        summary = run_grasp_eval(config, args.out, progress=bar.update)
-    print(markdown_table(summary))
+    summary = _run_experiment("grasp", config, run_grasp_eval, markdown_table, args.out)
     print(f"not attempted (no reachable, clear grasp): {summary['not_attempted']}")
-    print(f"wrote {args.out} and {args.out.with_suffix('.md')} "
-          f"(per-scene log {args.out.with_suffix('.scenes.jsonl')}: rerun to resume)")
     return 0
 
 
@@ -175,8 +196,12 @@ def build_parser() -> argparse.ArgumentParser:
     detect.add_argument("--method", default="thesis", choices=["thesis", "lysenkov"])
     detect.add_argument("--models", nargs="+", default=[], metavar="OBJECT",
                         help="glass objects that may be in view (library names or object "
-                             "files): the thesis method then splits overlapping glass and "
-                             "rejects silhouettes none of them fits")
+                             "files, or 'all' for every glass object of the library): the "
+                             "thesis method then splits overlapping glass and rejects "
+                             "silhouettes none of them fits, and each one found is recognised "
+                             "and its pose estimated")
+    detect.add_argument("--pose", default="ours", choices=["ours", "thesis"],
+                        help="pose estimator used with --models")
     detect.add_argument("--out", type=Path, default=Path("runs/detect"))
     detect.set_defaults(run=_detect)
 
@@ -194,13 +219,23 @@ def build_parser() -> argparse.ArgumentParser:
     detection.add_argument("--scenes", type=int, default=60)
     detection.add_argument("--seed-start", type=int, default=1000)
     detection.add_argument("--out", type=Path, default=Path("runs/eval/detection.json"))
-    detection.add_argument("--methods", nargs="+",
-                           default=["thesis", "thesis_models", "lysenkov"],
-                           help="thesis, thesis_models (the thesis method given the glass "
-                                "objects' models), lysenkov")
+    detection.add_argument("--methods", nargs="+", default=None,
+                           help="thesis_as_written (the thesis's recipe as published), thesis "
+                                "(ours, model-free), thesis_models (ours, given the glass "
+                                "objects' models), lysenkov (default: all four)")
     detection.add_argument("--width", type=int, default=640)
     detection.add_argument("--height", type=int, default=480)
     detection.set_defaults(run=_eval_detection)
+    pose = experiments.add_parser(
+        "pose", help="thesis ch. 4: recognition and pose of the glass objects vs ground truth")
+    pose.add_argument("--scenes", type=int, default=60)
+    pose.add_argument("--seed-start", type=int, default=1000)
+    pose.add_argument("--objects", default="all-glass", choices=["thesis", "all-glass"],
+                      help="the models recognition chooses among")
+    pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
+                      choices=["ours", "thesis"])
+    pose.add_argument("--out", type=Path, default=Path("runs/eval/pose.json"))
+    pose.set_defaults(run=_eval_pose)
     grasp = experiments.add_parser(
         "grasp", help="grasp success of the five thesis objects with ground-truth poses")
     grasp.add_argument("--scenes", type=int, default=20)

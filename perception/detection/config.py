@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,7 @@ class DetectionConfig:
     split_surface_height: float = 0.04  # ADDED: m above the table: a reading on an object
     split_min_fraction: float = 0.1  # ADDED: split only when this much of a hole is opaque
 
-    # --- glass in front of glass, with known models (ADDED, `overlap_split.py`) ---------
+    # --- glass in front of glass, with known models (ADDED, `model_fit.py`) -------------
     overlap_fit_size: int = 64  # ADDED: px of a silhouette's longer side in the model fit
     overlap_min_gain: float = 0.1  # ADDED: two objects must explain the silhouette this much
     # better (IoU) than one, ...
@@ -49,6 +49,8 @@ class DetectionConfig:
     overlap_max_objects: int = 3  # ADDED: at most this many objects explain one silhouette
     overlap_min_separation: float = 0.8  # ADDED: their feet at least this much of the sum of
     # their widest radii apart (solid objects do not stand inside each other)
+    join_parts: bool = True  # ADDED: a silhouette no model fits joins the one above or below
+    # it when one model explains both (a goblet's bowl and foot, its thin stem unseen)
 
     # --- GrabCut -------------------------------------------------------------------------
     grabcut_iterations: int = 2  # thesis code
@@ -58,6 +60,11 @@ class DetectionConfig:
     # or "lysenkov"): the baseline's trimap can shrink a hole, the thesis's seed cannot
     baseline_erosion_iterations: int = 6
     baseline_dilation_iterations: int = 12
+    grabcut_grows_only: bool = True  # CHANGED: the silhouette is the cut united with its hole
+    # (GrabCut adds the glass rims, never eats into the hole)
+    join_touching: bool = True  # ADDED: accepted pieces within 3 px become one (a hole the
+    # sensor broke in two)
+    base_on_table: bool = True  # ADDED: the baseline's over-the-table test at the foot
 
     # --- transparency score ------------------------------------------------------------
     hue_bins: int = 36
@@ -78,6 +85,18 @@ class DetectionConfig:
     plane_inlier_distance: float = 0.01  # m
     plane_sample_points: int = 5000  # valid pixels sampled for RANSAC
     plane_seed: int = 0  # RANSAC's generator seed: same frame, same plane
+
+    @classmethod
+    def as_written(cls) -> "DetectionConfig":
+        """The thesis's recipe as its text and code have it: its GrabCut seed, its 0.6
+        score threshold, and none of the steps marked ADDED or CHANGED here (no hole
+        splitting, see-through, darkening or base tests, no local highlights, no minimum
+        highlight threshold or area, no hole filling, GrabCut free to shrink a hole)."""
+        return replace(cls(), fill_holes=False, min_area=0, highlight_min_threshold=0,
+                       local_highlight_contrast=0.0, highlight_dilation=0, split_lightness=0.0,
+                       split_surface_height=0.0, thesis_seeding="thesis",
+                       transparency_threshold=0.6, see_through=False,
+                       grabcut_grows_only=False, join_touching=False, base_on_table=False)
 
     def __post_init__(self) -> None:
         for name in ("opening_iterations", "closing_iterations", "min_contour_points",

@@ -30,13 +30,13 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.hole_split import split_holes
-from perception.detection.overlap_split import separate_overlapping
+from perception.detection.model_fit import Placement, explain_silhouette
 from perception.detection.table_plane import TablePlane, fit_table_plane
-from perception.detection.upright_models import UprightModel
 from perception.detection.transparency import (_bounds, boundary_window, darkening,
                                                holds_highlight, local_highlight, ring_window,
                                                see_through_fraction,
                                                transparency_scores)
+from perception.pose_model import PoseModel
 from perception.rgbd_io import check_rgbd
 
 METHODS = ("thesis", "lysenkov")
@@ -50,6 +50,7 @@ class Candidate:
     bbox: tuple[int, int, int, int]
     contour: np.ndarray = field(repr=False)  # (N, 2) int32 x, y
     scores: dict[str, float]
+    placement: Placement | None = None  # with models: the known object fitted to it
 
     @property
     def area(self) -> int:
@@ -63,14 +64,16 @@ class Detection:
     candidates: tuple[Candidate, ...]
     rejected: tuple[tuple[Candidate, str], ...]
     timings: dict[str, float]
+    table: TablePlane | None = None  # the table plane the thesis method fitted, if any
 
 
-def make_candidate(mask: np.ndarray, scores: dict[str, float]) -> Candidate:
+def make_candidate(mask: np.ndarray, scores: dict[str, float],
+                   placement: Placement | None = None) -> Candidate:
     """A Candidate from a full-frame bool mask: box and largest outer contour computed here."""
     bounds = _bounds(mask)
     if bounds is None:
         return Candidate(mask=mask, bbox=(0, 0, 0, 0), contour=np.zeros((0, 2), np.int32),
-                         scores=dict(scores, area=0.0))
+                         scores=dict(scores, area=0.0), placement=placement)
     y0, y1, x0, x1 = bounds
     w, h = x1 - x0, y1 - y0
     crop = mask[y0:y1, x0:x1].astype(np.uint8)
@@ -78,7 +81,8 @@ def make_candidate(mask: np.ndarray, scores: dict[str, float]) -> Candidate:
                                    offset=(x0, y0))
     contour = max(contours, key=len).reshape(-1, 2).astype(np.int32)
     return Candidate(mask=mask, bbox=(x0, y0, w, h), contour=contour,
-                     scores=dict(scores, area=float(cv2.countNonZero(crop))))
+                     scores=dict(scores, area=float(cv2.countNonZero(crop))),
+                     placement=placement)
 
 
 def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
@@ -117,7 +121,7 @@ def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cu
 
 
 def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
-                   models: tuple[UprightModel, ...], timings: dict[str, float]) -> Detection:
+                   models: tuple[PoseModel, ...], timings: dict[str, float]) -> Detection:
     clock = time.perf_counter()
     holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
     timings["candidates"] = time.perf_counter() - clock
@@ -154,14 +158,19 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
 
     clock = time.perf_counter()
     # GrabCut may grow a hole (to the glass rims), never shrink it
-    cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config) | hole.mask
+    cuts = [grabcut_region(rgb, hole.mask, hole.bbox, config.thesis_seeding, config)
             for hole in lit]
+    if config.grabcut_grows_only:
+        cuts = [cut | hole.mask for cut, hole in zip(cuts, lit)]
     timings["grabcut"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
     for index, cut in enumerate(cuts):
+        if not cut.any():  # GrabCut may shrink a hole to nothing (the thesis's own seeding)
+            rejected.append((_hole_candidate(lit[index]), "empty after GrabCut"))
+            continue
         scores, ring_c, rows, cols = _window_scores(grey, hsv, highlights, cut, config)
         scores["highlight_threshold"] = float(threshold)
         reason = None
@@ -183,21 +192,25 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
                 reason = f"see-through {fraction:.2f} < {config.min_see_through}"
             if reason is None and dark > config.max_darkening:
                 reason = f"darker than surroundings by {dark:.0f} > {config.max_darkening}"
-        if reason is None and plane is not None and not _stands_on(plane, cut, K):
+        if (reason is None and config.base_on_table and plane is not None
+                and not _stands_on(plane, cut, K)):
             reason = "base off the table"
         candidate = make_candidate(cut, scores)
         if reason is None:
             accepted.append(candidate)
         else:
             rejected.append((candidate, reason))
-    accepted = _joined_when_touching(accepted)
+    if config.join_touching:
+        accepted = _joined_when_touching(accepted)
     timings["classification"] = time.perf_counter() - clock
 
     if models and plane is not None:
         clock = time.perf_counter()
+        fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, config) for c in accepted]
+        if config.join_parts:
+            accepted, fits = _joined_parts(accepted, fits, plane, K, models, config)
         explained: list[Candidate] = []
-        for candidate in accepted:
-            fit = separate_overlapping(candidate.mask, candidate.bbox, plane, K, models, config)
+        for candidate, fit in zip(accepted, fits):
             scores = dict(candidate.scores, model_fit=fit.iou)
             needed = (config.unlit_min_fit if candidate.scores.get("unlit")
                       else config.overlap_min_fit)
@@ -205,17 +218,61 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
                 rejected.append((make_candidate(candidate.mask, scores),
                                  f"no glass model fits (IoU {fit.iou:.2f})"))
             elif len(fit.pieces) == 1:
-                explained.append(make_candidate(candidate.mask, scores))
+                explained.append(make_candidate(candidate.mask, scores,
+                                                fit.placements[0] if fit.placements else None))
             else:
-                explained += [make_candidate(piece, dict(scores, overlap_pieces=float(len(fit.pieces))))
-                              for piece in fit.pieces]
+                pieces = dict(scores, overlap_pieces=float(len(fit.pieces)))
+                explained += [make_candidate(piece, pieces, placement)
+                              for piece, placement in zip(fit.pieces, fit.placements)]
         accepted = explained
         timings["models"] = time.perf_counter() - clock
-    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings,
+                     table=plane)
+
+
+def _joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K: np.ndarray,
+                  models: tuple[PoseModel, ...], config: DetectionConfig
+                  ) -> tuple[list[Candidate], list]:
+    """A silhouette no known object fits, joined to the accepted one above or below it when
+    one object explains the two together: the sensor can see a goblet's bowl and its foot
+    as holes but not the thin stem between them."""
+    candidates, fits = list(candidates), list(fits)
+    changed = True
+    while changed:
+        changed = False
+        for i, fit in enumerate(fits):
+            if fit.iou >= config.overlap_min_fit:
+                continue
+            for j in range(len(candidates)):
+                if j == i or not _stacked(candidates[i].bbox, candidates[j].bbox):
+                    continue
+                union = candidates[i].mask | candidates[j].mask
+                joined = make_candidate(union, dict(candidates[j].scores,
+                                                    pieces=candidates[j].scores.get("pieces", 1.0)
+                                                    + 1.0))
+                joined_fit = explain_silhouette(union, joined.bbox, plane, K, models, config)
+                if joined_fit.iou >= config.overlap_min_fit and len(joined_fit.pieces) == 1:
+                    keep = [k for k in range(len(candidates)) if k not in (i, j)]
+                    candidates = [candidates[k] for k in keep] + [joined]
+                    fits = [fits[k] for k in keep] + [joined_fit]
+                    changed = True
+                    break
+            if changed:
+                break
+    return candidates, fits
+
+
+def _stacked(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
+    """Whether two boxes (x, y, w, h) stand one above the other: their columns overlap by a
+    quarter of the narrower one's width (a foot seen from the side sits off its bowl) and
+    the gap between them is under the taller's height."""
+    overlap = min(a[0] + a[2], b[0] + b[2]) - max(a[0], b[0])
+    gap = max(a[1], b[1]) - min(a[1] + a[3], b[1] + b[3])
+    return overlap >= 0.25 * min(a[2], b[2]) and gap <= max(a[3], b[3])
 
 
 def _unlit_glass(hole: DepthHole, grey: np.ndarray, depth: np.ndarray, K: np.ndarray,
-                 plane: TablePlane | None, models: tuple[UprightModel, ...],
+                 plane: TablePlane | None, models: tuple[PoseModel, ...],
                  config: DetectionConfig) -> bool:
     """Whether a hole without highlight may still be glass: not darker than its
     surroundings, its readings on the table behind, and a known glass object's shape (the
@@ -228,7 +285,7 @@ def _unlit_glass(hole: DepthHole, grey: np.ndarray, depth: np.ndarray, K: np.nda
     fraction, _ = see_through_fraction(depth, K, plane.normal, plane.offset, hole.mask, config)
     if fraction < config.min_see_through:
         return False
-    fit = separate_overlapping(hole.mask, hole.bbox, plane, K, models, config)
+    fit = explain_silhouette(hole.mask, hole.bbox, plane, K, models, config)
     return fit.iou >= config.unlit_min_fit
 
 
@@ -298,16 +355,17 @@ def _detect_lysenkov(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
         else:
             rejected.append((_hole_candidate(hole), "empty after GrabCut"))
     timings["grabcut"] = time.perf_counter() - clock
-    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings)
+    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings,
+                     table=plane)
 
 
 def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "thesis",
            config: DetectionConfig | None = None,
-           models: Sequence[UprightModel] = ()) -> Detection:
+           models: Sequence[PoseModel] = ()) -> Detection:
     """Transparent objects in one RGB-D frame by `method` ("thesis" or "lysenkov").
 
     `models`: upright models of the glass objects that may be on the table; with them the
-    thesis method splits silhouettes of overlapping glass (`overlap_split.py`). Without,
+    thesis method splits silhouettes of overlapping glass (`model_fit.py`). Without,
     detection is model-free, as in the thesis.
     """
     if method not in METHODS:
@@ -318,8 +376,8 @@ def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "the
     config = config or DetectionConfig()
     models = tuple(models)
     for model in models:
-        if not isinstance(model, UprightModel):
-            raise TypeError(f"models must be UprightModel instances, got {type(model).__name__}")
+        if not isinstance(model, PoseModel):
+            raise TypeError(f"models must be PoseModel instances, got {type(model).__name__}")
     K = np.asarray(K, dtype=np.float64)
     start = time.perf_counter()
     timings: dict[str, float] = {}

@@ -13,33 +13,59 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from typing import NamedTuple
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from perception.detection import UprightModel, detect
+from perception import PoseModel
+from perception.detection import Detection, DetectionConfig, detect
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
 from transgrasp.experiments.results_log import run_resumable, write_results
-from transgrasp_env.objects import THESIS_OBJECTS, list_objects, load_object
+from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
 
 PLACEMENT_RANGES = ((0.45, 0.7), (0.6, 0.9), (0.8, 1.2))  # m from the robot, by seed
 THESIS_TABLE_6_1 = {"lysenkov": {"recall": 0.8611, "precision": 0.3824},
                     "thesis": {"recall": 0.8611, "precision": 0.9393}}
-# what each evaluated method runs: detect()'s method, and whether it is given the glass models
-EVAL_METHODS = {"thesis": ("thesis", False), "thesis_models": ("thesis", True),
-                "lysenkov": ("lysenkov", False)}
-METHOD_NAMES = {"thesis": "thesis method (GrabCut-based)",
-                "thesis_models": "thesis method + overlap split by known models",
-                "lysenkov": "Lysenkov et al. (baseline, [6])"}
 
 
-def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[UprightModel, ...]:
-    """Upright models (outer profiles) of the glass objects a scene may hold."""
-    return tuple(UprightModel(name, load_object(name).profile.array()) for name in names)
+class EvalMethod(NamedTuple):
+    """What one evaluated method runs: detect()'s method, whether it is given the glass
+    objects' models, and its settings."""
+
+    label: str
+    detector: str
+    with_models: bool
+    config: DetectionConfig
+
+
+EVAL_METHODS = {
+    "thesis_as_written": EvalMethod("thesis recipe as written (its 0.6 threshold, its GrabCut "
+                                    "seed, none of our tests)", "thesis", False,
+                                    DetectionConfig.as_written()),
+    "thesis": EvalMethod("thesis method (ours, model-free)", "thesis", False, DetectionConfig()),
+    "thesis_models": EvalMethod("thesis method + known glass objects (ours)", "thesis", True,
+                                DetectionConfig()),
+    "lysenkov": EvalMethod("Lysenkov et al. (baseline)", "lysenkov", False, DetectionConfig()),
+}
+
+
+def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]:
+    """Models of the glass objects a scene may hold."""
+    return glass_pose_models(names)
+
+
+def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
+               models: Sequence[PoseModel] | None = None) -> Detection:
+    """Detection by one of `EVAL_METHODS` (with the thesis's five glass models unless
+    `models` are given, for the methods that use them)."""
+    spec = EVAL_METHODS[method]
+    chosen = (glass_models() if models is None else tuple(models)) if spec.with_models else ()
+    return detect(rgb, depth, K, method=spec.detector, config=spec.config, models=chosen)
 
 
 @dataclass(frozen=True)
@@ -91,10 +117,9 @@ class MethodCounts:
                 "ms_per_frame": 1e3 * self.seconds / max(scenes, 1)}
 
 
-def match_candidates(masks: Sequence[np.ndarray], object_ids: np.ndarray,
-                     glass_objects: Sequence[int], opaque_objects: Sequence[int],
-                     iou_threshold: float) -> dict:
-    """Counts for one frame: greedy one-to-one matching of candidate masks to glass objects."""
+def match_to_glass(masks: Sequence[np.ndarray], object_ids: np.ndarray,
+                   glass_objects: Sequence[int], iou_threshold: float) -> dict[int, int]:
+    """Candidate index -> glass object index, one to one: greedy on mask IoU (>= threshold)."""
     glass_masks = {g: object_ids == g for g in glass_objects}
     pairs = []
     for c, mask in enumerate(masks):
@@ -104,23 +129,31 @@ def match_candidates(masks: Sequence[np.ndarray], object_ids: np.ndarray,
                 iou = np.count_nonzero(mask & truth) / union
                 if iou >= iou_threshold:
                     pairs.append((iou, c, g))
-    matched_candidates, matched_objects = set(), set()
+    matched: dict[int, int] = {}
     for _, c, g in sorted(pairs, reverse=True):
-        if c not in matched_candidates and g not in matched_objects:
-            matched_candidates.add(c)
-            matched_objects.add(g)
+        if c not in matched and g not in matched.values():
+            matched[c] = g
+    return matched
+
+
+def match_candidates(masks: Sequence[np.ndarray], object_ids: np.ndarray,
+                     glass_objects: Sequence[int], opaque_objects: Sequence[int],
+                     iou_threshold: float) -> dict:
+    """Counts for one frame: candidates matched one to one to glass objects, and where the
+    others lie (on an opaque object, or elsewhere)."""
+    matched = match_to_glass(masks, object_ids, glass_objects, iou_threshold)
     on_opaque = 0
     for c, mask in enumerate(masks):
-        if c in matched_candidates:
+        if c in matched:
             continue
         owners = object_ids[mask]
         owners = owners[owners >= 0]
         if owners.size and np.isin(np.bincount(owners).argmax(), opaque_objects):
             on_opaque += 1
-    return {"candidates": len(masks), "correct": len(matched_candidates),
-            "glass_in_view": len(glass_masks), "glass_retrieved": len(matched_objects),
+    return {"candidates": len(masks), "correct": len(matched),
+            "glass_in_view": len(glass_objects), "glass_retrieved": len(matched),
             "on_opaque_objects": on_opaque,
-            "elsewhere": len(masks) - len(matched_candidates) - on_opaque}
+            "elsewhere": len(masks) - len(matched) - on_opaque}
 
 
 def _scene_for(seed: int, config: DetectionEvalConfig):
@@ -161,10 +194,8 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
               "objects": [o.name for o in truth.objects],
               "hole_fraction": float(np.isnan(frame.depth).mean()), "methods": {}}
     for method in config.methods:
-        name, with_models = EVAL_METHODS[method]
         start = time.perf_counter()
-        detection = detect(frame.rgb, frame.depth, frame.K, method=name,
-                           models=glass_models() if with_models else ())
+        detection = run_method(method, frame.rgb, frame.depth, frame.K)
         counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
                                   glass, opaque, config.iou_threshold)
         counts["seconds"] = time.perf_counter() - start
@@ -202,8 +233,8 @@ def markdown_table(summary: dict) -> str:
     lines = ["| method | recall | precision | candidates | thesis recall | thesis precision |",
              "| --- | ---: | ---: | ---: | ---: | ---: |"]
     for method, result in summary["methods"].items():
-        paper = THESIS_TABLE_6_1[EVAL_METHODS[method][0]]
-        lines.append(f"| {METHOD_NAMES[method]} | {result['recall']:.2%} | {result['precision']:.2%} | "
+        paper = THESIS_TABLE_6_1[EVAL_METHODS[method].detector]
+        lines.append(f"| {EVAL_METHODS[method].label} | {result['recall']:.2%} | {result['precision']:.2%} | "
                      f"{result['candidates']} | {paper['recall']:.2%} | {paper['precision']:.2%} |")
     return (f"Transparent-candidate detection on {summary['scenes']} seeded scenes "
             f"(seeds {summary['seeds'][0]}–{summary['seeds'][-1]}):\n\n" + "\n".join(lines) + "\n")

@@ -20,6 +20,7 @@ from .geometry import (
     render_mesh,
 )
 from .library import THESIS_OBJECTS, list_objects, load_object
+from .pose_models import glass_pose_models, pose_model
 
 __all__ = [
     "OPTICAL_CLASSES",
@@ -37,7 +38,9 @@ __all__ = [
     "mass",
     "mass_properties",
     "model_points",
+    "glass_pose_models",
     "outer_shell",
     "parse_definition",
+    "pose_model",
     "render_mesh",
 ]
