@@ -4,7 +4,8 @@ Run: python benchmarks/env_speed.py [--steps N] [--rounds R] [--rgbd-steps M] [-
 Prints markdown tables. One env step is one 40 ms control step (25 Hz): 4 physics steps
 of 10 ms, plus the controller (the mink IK step for ee_delta) and the observation (a Kinect
 frame for rgbd). Random actions from the action space; resets are not timed.
-Targets (issue): state/ee_delta >= 2 000 steps/s; rgbd >= 25 steps/s at 640x480.
+Targets (issues): state/ee_delta >= 2 000 steps/s, state/base_ee_delta >= 1 500;
+rgbd >= 25 steps/s at 640x480.
 A shared machine's speed swings by up to 2x within minutes, so the state modes run in R
 interleaved rounds, each beside a raw-physics measurement: the verdict is on the median
 round, the range shows the swing, and env/physics (same round) is the machine-independent
@@ -28,6 +29,7 @@ from transgrasp_env import PR2_GLASS_GRASP_ID, build_scene, load_pr2
 from transgrasp_env.envs.pr2_glass_grasp_v0 import CONTROL_DT
 
 STATE_TARGET = 2_000
+STATE_TARGETS = {"base_ee_delta": 1_500}  # where a mode's target differs
 RGBD_TARGET = 25
 PARTS = ("controller", "physics", "observation")
 
@@ -129,7 +131,7 @@ def main() -> None:
 
     physics = RestingPhysics(args.seed)
     state_runs = {control: EnvRun(args.seed, obs_mode="state", control_mode=control)
-                  for control in ("ee_delta", "joint_pos")}
+                  for control in ("ee_delta", "base_ee_delta", "joint_pos")}
     physics_rates: list[float] = []
     rates = {control: [] for control in state_runs}
     for _ in range(args.rounds):
@@ -150,7 +152,7 @@ def main() -> None:
     def row(obs_mode, control, image, round_rates, parts, physics_of_rounds):
         rate = float(np.median([r for r, _ in round_rates]))
         median_step = float(np.median([m for _, m in round_rates]))
-        target = STATE_TARGET if obs_mode == "state" else RGBD_TARGET
+        target = STATE_TARGETS.get(control, STATE_TARGET) if obs_mode == "state" else RGBD_TARGET
         verdict = "met" if rate >= target else "MISSED"
         shown = f"{rate:,.0f}" if len(round_rates) == 1 else \
             f"{rate:,.0f} ({_span([r for r, _ in round_rates])})"

@@ -88,7 +88,7 @@ def test_each_ik_keeps_clear_of_its_own_obstacles() -> None:
     # a cylinder right where the free solution puts the wrist
     wrist = free.configuration.data.body("r_wrist_roll_link").xpos
     blocked = ArmIK(obstacles=[Obstacle(float(wrist[0]), float(wrist[1]), 0.03, 1.2)])
-    assert blocked.clearance_violation(reached.q) > free.clearance_violation(reached.q) + 0.02
+    assert blocked.clearance_used(reached.q) > free.clearance_used(reached.q) + 0.5
     assert not blocked.solve(home_configuration(), target).reached
     parked = arm_model("right").geom_pos[arm_model("right").geom(obstacle_geom(0)).id]
     assert parked[2] < -5  # the shared model's obstacles stay parked
@@ -105,7 +105,7 @@ def test_a_grasp_inside_the_table_is_not_planned(ik) -> None:
     table = Table()
     inside = side_grasp_pose(np.array([0.6, -0.2, table.height - 0.01]), -0.3, np.radians(40))
     solution = ik.solve(home_configuration(), inside)
-    assert ik.clearance_violation(solution.q) > 0.01  # the wrist is in the table top
+    assert ik.clearance_used(solution.q) > 2  # the wrist is in the table top
     grasp = Grasp(name="low", height=0.0, opening=0.08)
     assert plan_waypoints(ik, home_configuration(), "x", grasp, inside, table.height + 0.2) is None
     above = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(40))
@@ -239,19 +239,3 @@ def test_squeezing_past_the_break_force_breaks_the_glass(tmp_path) -> None:
             sequence.monitor(data)
     assert sequence.outcome.broken and sequence.outcome.reason == "broke"
     assert sequence.outcome.peak_squeeze > 4.0
-
-
-def test_grasp_experiment_counts_add_up_and_resume(tmp_path) -> None:
-    from transgrasp.experiments.grasp_eval import GraspEvalConfig, run_grasp_eval
-
-    out = tmp_path / "grasp.json"
-    summary = run_grasp_eval(GraspEvalConfig(scenes=1, seed_start=301), out)
-    assert summary["placements"] == 5
-    assert summary["reachable"] + sum(summary["not_attempted"].values()) == 5
-    assert summary["succeeded"] <= summary["reachable"]
-    assert sum(row["placements"] for row in summary["by_object"].values()) == 5
-    log = out.with_suffix(".scenes.jsonl").read_text()
-    again = run_grasp_eval(GraspEvalConfig(scenes=1, seed_start=301), out)
-    assert out.with_suffix(".scenes.jsonl").read_text() == log  # nothing re-run
-    assert again["succeeded"] == summary["succeeded"]
-    assert "| **all**" in out.with_suffix(".md").read_text()

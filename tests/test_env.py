@@ -52,7 +52,7 @@ def test_rgbd_observation_holds_the_sensor_and_nothing_privileged() -> None:
     env = make()
     observation, info = env.reset(seed=5)
     assert set(observation) == {"rgb", "depth", "joint_pos", "joint_vel", "gripper_opening",
-                                "tool_pose", "camera_K", "camera_pose"}
+                                "tool_pose", "camera_K", "camera_pose", "base_pose"}
     assert observation["rgb"].dtype == np.uint8 and observation["rgb"].shape == (60, 80, 3)
     depth = observation["depth"]
     assert depth.dtype == np.float32 and not np.isnan(depth).any()

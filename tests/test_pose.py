@@ -192,3 +192,28 @@ def test_bad_input_names_what_was_wrong() -> None:
         PoseModel("empty", np.zeros((3, 3)), profile=BEAKER.profile)
     with pytest.raises(ValueError, match="profile .* or a mesh"):
         PoseModel("nothing", BEAKER.points)
+
+
+def test_occupied_cylinders_bound_what_stands_on_the_table() -> None:
+    """A box read by the Kinect and a hole (a dark object) each become the cylinder that
+    bounds them; pixels accounted for, and regions off the table, give none."""
+    from perception import occupied_cylinders
+
+    plane = _table()
+    depth = _table_depth(plane)
+    box = _on_table(plane, 90, 170)  # a 6 cm wide, 10 cm tall box standing there
+    cube = trimesh.creation.box(extents=(0.06, 0.06, 0.1))
+    cube.apply_translation([0, 0, 0.05])
+    solid = _mask(PoseModel.from_mesh("box", cube), box)
+    depth[solid] = 0.5 * depth[solid]  # readings nearer than the table: on the box
+    dark = _on_table(plane, 230, 190)
+    hole = _mask(BEAKER, dark)
+    depth[hole] = np.nan
+    found = occupied_cylinders(depth, K, plane)
+    assert len(found) == 2
+    for cylinder, pose, (radius, height) in zip(sorted(found, key=lambda c: c.foot[0]),
+                                                (box, dark), ((0.03, 0.1), (0.035, 0.095))):
+        assert np.linalg.norm(cylinder.foot - pose[:3, 3]) < 0.03
+        assert radius * 0.7 < cylinder.radius < radius * 1.6
+        assert height * 0.6 < cylinder.height < height * 1.5
+    assert len(occupied_cylinders(depth, K, plane, accounted=hole)) == 1

@@ -110,20 +110,34 @@ def _detect(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace) -> int:
     from transgrasp.demo import run_demo
 
-    summary = run_demo(args.seed, args.out, args.width, args.height)
+    summary = run_demo(args.seed, args.out, args.policy, args.width, args.height,
+                       base_motion=args.base_motion, target=args.target,
+                       target_range=None if args.target_range is None else tuple(args.target_range))
     verdict = "success" if summary["success"] else f"failed ({summary['reason']})"
-    print(f"seed {summary['seed']}: {summary['object']} ({summary['optical_class']}) {verdict}, "
-          f"broken: {summary['broken']}, {summary['duration']:.1f} s simulated; wrote "
-          f"{args.out / 'demo.mp4'}, {args.out / 'demo.gif'}, {args.out / 'summary.json'}")
+    seen = ", ".join(p["model"] for p in summary["perceived"]) or "no glass"
+    print(f"seed {summary['seed']}: perceived {seen}; {summary['policy']} policy grasped "
+          f"{summary['object']}: {verdict}, broken: {summary['broken']}, "
+          f"{summary['duration']:.1f} s simulated; wrote {args.out / 'demo.mp4'}, "
+          f"{args.out / 'demo.gif'}, {args.out / 'summary.json'}")
     return 0
 
 
-def _run_experiment(name: str, config, run, markdown, out: Path) -> dict:
-    """Runs (or resumes) an experiment under one progress bar; prints its table and files."""
+def _workers(args: argparse.Namespace):
+    from transgrasp.experiments.workers import Workers
+
+    if args.ray is not None:
+        return Workers(ray=args.ray)
+    return Workers(processes=args.workers)
+
+
+def _run_experiment(name: str, config, run, markdown, out: Path,
+                    args: argparse.Namespace) -> dict:
+    """Runs (or resumes) an experiment under one progress bar over all its workers; prints
+    its table and files."""
     from tqdm import tqdm
 
     with tqdm(total=config.scenes, desc=f"{name} eval", unit="scene") as bar:
-        summary = run(config, out, progress=bar.update)
+        summary = run(config, out, progress=bar.update, workers=_workers(args))
     print(markdown(summary))
     written = sorted(p.name for p in out.parent.glob(f"{out.stem}.*") if p.suffix != ".jsonl")
     print(f"wrote {', '.join(written)} in {out.parent} (per-scene log "
@@ -138,7 +152,7 @@ def _eval_detection(args: argparse.Namespace) -> int:
     methods = {} if args.methods is None else {"methods": tuple(args.methods)}
     config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                                  width=args.width, height=args.height, **methods)
-    _run_experiment("detection", config, run_detection_eval, markdown_table, args.out)
+    _run_experiment("detection", config, run_detection_eval, markdown_table, args.out, args)
     return 0
 
 
@@ -147,7 +161,7 @@ def _eval_pose(args: argparse.Namespace) -> int:
 
     config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                             objects=args.objects, methods=tuple(args.methods))
-    _run_experiment("pose", config, run_pose_eval, markdown_table, args.out)
+    _run_experiment("pose", config, run_pose_eval, markdown_table, args.out, args)
     return 0
 
 
@@ -155,11 +169,20 @@ def _eval_grasp(args: argparse.Namespace) -> int:
     from transgrasp.experiments.grasp_eval import (GraspEvalConfig, markdown_table,
                                                    run_grasp_eval)
 
-    config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
-                             distractors=args.distractors)
-    summary = _run_experiment("grasp", config, run_grasp_eval, markdown_table, args.out)
-    print(f"not attempted (no reachable, clear grasp): {summary['not_attempted']}")
+    config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
+                             base_motion=args.base_motion, arm=args.arm)
+    suffix = "_base_motion" if args.base_motion else ""
+    out = args.out or Path(f"runs/eval/grasp_{args.poses}{suffix}.json")
+    _run_experiment("grasp", config, run_grasp_eval, markdown_table, out, args)
     return 0
+
+
+def _add_worker_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", type=int, default=1, metavar="N",
+                        help="local worker processes (results are the same for any number)")
+    parser.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                        help="run the scenes as Ray tasks, on the cluster at ADDRESS or a local "
+                             "instance (pip install 'transgrasp[ray]')")
 
 
 def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
@@ -206,11 +229,19 @@ def build_parser() -> argparse.ArgumentParser:
     detect.set_defaults(run=_detect)
 
     demo = commands.add_parser(
-        "demo", help="one headless grasp episode with ground-truth poses: video + summary JSON")
+        "demo", help="one headless grasp episode, perception in the loop: video + summary JSON")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", type=Path, default=Path("runs/demo"))
-    demo.add_argument("--width", type=int, default=320, help="video width (px)")
-    demo.add_argument("--height", type=int, default=240, help="video height (px)")
+    demo.add_argument("--base-motion", action="store_true",
+                      help="let the robot drive round the table and use either arm")
+    demo.add_argument("--target", default="nearest",
+                      help="the glass object to grasp (default: the nearest)")
+    demo.add_argument("--target-range", type=float, nargs=2, default=None, metavar=("NEAR", "FAR"),
+                      help="stand the target this far from the robot (m)")
+    demo.add_argument("--policy", default="perception", choices=["perception", "oracle"],
+                      help="grasp what the Kinect saw (default), or plan from true poses")
+    demo.add_argument("--width", type=int, default=640, help="video width (px)")
+    demo.add_argument("--height", type=int, default=480, help="video height (px)")
     demo.set_defaults(run=_demo)
 
     evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
@@ -225,6 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "objects' models), lysenkov (default: all four)")
     detection.add_argument("--width", type=int, default=640)
     detection.add_argument("--height", type=int, default=480)
+    _add_worker_arguments(detection)
     detection.set_defaults(run=_eval_detection)
     pose = experiments.add_parser(
         "pose", help="thesis ch. 4: recognition and pose of the glass objects vs ground truth")
@@ -235,13 +267,22 @@ def build_parser() -> argparse.ArgumentParser:
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
                       choices=["ours", "thesis"])
     pose.add_argument("--out", type=Path, default=Path("runs/eval/pose.json"))
+    _add_worker_arguments(pose)
     pose.set_defaults(run=_eval_pose)
     grasp = experiments.add_parser(
-        "grasp", help="grasp success of the five thesis objects with ground-truth poses")
-    grasp.add_argument("--scenes", type=int, default=20)
-    grasp.add_argument("--seed-start", type=int, default=2000)
-    grasp.add_argument("--distractors", type=int, default=1)
-    grasp.add_argument("--out", type=Path, default=Path("runs/eval/grasp.json"))
+        "grasp", help="Table 6.2: grasp success of the recognised object, by distance")
+    grasp.add_argument("--poses", default="perceived", choices=["perceived", "truth"],
+                       help="grasp from what the Kinect saw, or from ground truth (the oracle)")
+    grasp.add_argument("--scenes", type=int, default=540,
+                       help="placements, cycled over the three targets and three bands")
+    grasp.add_argument("--seed-start", type=int, default=0)
+    grasp.add_argument("--base-motion", action="store_true",
+                       help="let the base drive round the table (default: the thesis's fixed base)")
+    grasp.add_argument("--arm", default="right", choices=["right", "left", "auto"],
+                       help="the arm that grasps ('auto': whichever reaches)")
+    grasp.add_argument("--out", type=Path, default=None,
+                       help="results JSON (default runs/eval/grasp_<poses>[_base_motion].json)")
+    _add_worker_arguments(grasp)
     grasp.set_defaults(run=_eval_grasp)
     return parser
 

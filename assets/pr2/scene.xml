@@ -29,6 +29,8 @@
     <light name="ceiling" pos="0.8 0 3" dir="0 0 -1" directional="true" castshadow="false"
            diffuse="0.6 0.6 0.6" specular="0.3 0.3 0.3"/>
     <camera name="overview" pos="2.1 -1.5 1.75" xyaxes="0.7071 0.7071 0 -0.2762 0.2762 0.9206" fovy="45"/>
+    <!-- from the robot's front left: the right gripper reaching in, and the glass it grasps -->
+    <camera name="grasp_view" pos="1.35 0.7 1.2" xyaxes="-0.7744 0.6327 0 -0.2087 -0.2554 0.9440" fovy="40"/>
     <!-- 200 m square, out past the far clipping plane (collision treats every plane as
          infinite): an infinite plane is drawn as tiles round the camera, which costs a
          software renderer several ms a frame -->

@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from functools import partial
 from typing import NamedTuple
 from pathlib import Path
 
@@ -24,6 +25,7 @@ from perception.detection import Detection, DetectionConfig, detect
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
 from transgrasp.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.workers import Workers
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
@@ -241,12 +243,14 @@ def markdown_table(summary: dict) -> str:
 
 
 def run_detection_eval(config: DetectionEvalConfig, out: Path,
-                       progress: Callable[[int], object] | None = None) -> dict:
-    """Runs (or resumes) the experiment; writes `out` (JSON) and `out` with .md beside it."""
+                       progress: Callable[[int], object] | None = None,
+                       workers: Workers = Workers()) -> dict:
+    """Runs (or resumes) the experiment on `workers`; writes `out` (JSON) and `out` with .md
+    beside it."""
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    records = run_resumable(out, seeds, lambda seed: evaluate_scene(seed, config),
+    records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
                             is_complete=lambda r: set(config.methods) <= set(r["methods"]),
-                            progress=progress)
+                            progress=progress, workers=workers)
     summary = summarise(records, config)
     write_results(out, summary, markdown_table(summary))
     return summary

@@ -1,115 +1,290 @@
-"""Grasp success with ground-truth object poses: every thesis object, one grasp an episode.
+"""Thesis §6.3 / Table 6.2: grasp success of the recognised object, by distance.
 
-Each seeded scene holds the thesis's five glass objects and one distractor; each episode
-resets the scene and grasps one of the five with the taught grasps. A placement the
-planner finds no reachable, clear grasp for (before the arm moves) is reported as such
-and left out of the success rate, which counts: lifted ≥ 10 cm, between the fingers
-after a 1 s hold, not broken, nothing else knocked over. Every failure after the arm
-started moving counts against it.
+The thesis's protocol: one of the beaker, the graduated cylinder and the test tube is the
+target, among the other thesis objects and Table 6.1's dark and shiny distractors; the
+PR2 grasps it with its taught grasp from the pose perception gave it; success = it is
+lifted. Each placement is one episode of `TransGrasp/PR2GlassGrasp-v0` (`grasp_pose`
+control): the target stands in its distance band (`near` < 0.5 m, `middle` 0.5–0.9 m,
+`far` 0.9–1.2 m from the base centre to its axis), the others in a range round it.
+`poses="perceived"` runs `PerceptionGraspPolicy` on the Kinect frame; `"truth"` runs the
+ground-truth oracle on the same placements (the upper bound). Every placement counts, and
+each failure has one cause.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
 
-import mujoco
+import gymnasium as gym
+import numpy as np
 
-from transgrasp_env.control import run_grasp
-from transgrasp_env.errors import SceneError
-from transgrasp.experiments.placement import placement_range
+from policies import OracleGraspPolicy, PerceptionGraspPolicy
+from transgrasp_env.control import PlanFailure
 from transgrasp.experiments.results_log import run_resumable, write_results
-from transgrasp_env.objects import THESIS_OBJECTS
-from transgrasp_env.scene import build_scene
+from transgrasp.experiments.workers import Workers
+from transgrasp_env.envs import PR2_GLASS_GRASP_ID
+from transgrasp_env.objects import THESIS_OBJECTS, list_objects
 
-PLACEMENT_RANGES = ((0.4, 0.6), (0.5, 0.8), (0.6, 0.9))  # m from the robot, by seed
+TARGETS = ("beaker_250ml", "graduated_cylinder_100ml", "test_tube_16x150")
+BANDS = {"near": (0.35, 0.5), "middle": (0.5, 0.9), "far": (0.9, 1.2)}  # m; nearer than
+# 0.35 m an object would stand off the table's front edge
+OTHERS = {"near": (0.45, 0.8), "middle": (0.45, 1.0), "far": (0.6, 1.2)}  # the other objects
+THESIS_TABLE_6_2 = {"near": 0.8732, "middle": 0.2865, "far": 0.0}
+CAUSES = ("not_detected", "misrecognised", "unreachable", "blocked", "collision", "missed",
+          "slipped", "broken", "knocked_over")
+POSES = ("perceived", "truth")
+ARMS = ("right", "left", "auto")
+MAX_ACTIONS = 3  # grasp_pose actions an episode: with base motion, drive (and again) and grasp
 
 
 @dataclass(frozen=True)
 class GraspEvalConfig:
-    scenes: int = 20
-    seed_start: int = 2000
-    side: str = "right"
-    distractors: int = 1
+    """`scenes` placements, cycled over the three targets and then the three bands (so
+    any 9 consecutive ones hold one of each), episode seeds from `seed_start`."""
+
+    scenes: int = 540
+    seed_start: int = 0
+    poses: str = "perceived"
+    width: int = 640
+    height: int = 480
+    base_motion: bool = False  # the thesis's fixed base, or drive round the table
+    arm: str = "right"  # "right", "left", or "auto" (whichever reaches)
 
     def __post_init__(self) -> None:
         if self.scenes < 1:
             raise ValueError(f"scenes must be at least 1, got {self.scenes}")
+        if self.seed_start < 0:
+            raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
+        if self.poses not in POSES:
+            raise ValueError(f"poses must be one of {POSES}, got {self.poses!r}")
+        if self.arm not in ARMS:
+            raise ValueError(f"arm must be one of {ARMS}, got {self.arm!r}")
+
+    @property
+    def setting(self) -> str:
+        """How the robot may move: 'fixed base, right arm', 'base motion, either arm', …"""
+        arm = {"auto": "either arm", "right": "right arm", "left": "left arm"}[self.arm]
+        return f"{'base motion' if self.base_motion else 'fixed base'}, {arm}"
+
+
+def placement(seed: int, config: GraspEvalConfig) -> tuple[str, str]:
+    """(target, band) of episode `seed`."""
+    index = seed - config.seed_start
+    return TARGETS[index % len(TARGETS)], tuple(BANDS)[(index // len(TARGETS)) % len(BANDS)]
+
+
+def make_env(target: str, band: str, config: GraspEvalConfig) -> gym.Env:
+    """The episode's env: Table 6.1's objects, the target in its band."""
+    distractors = list_objects("absorber") + list_objects("specular")
+    return gym.make(PR2_GLASS_GRASP_ID, objects=THESIS_OBJECTS, distractors=distractors,
+                    distance_range=OTHERS[band], object_ranges={target: BANDS[band]},
+                    target=target, control_mode="grasp_pose", arm=config.arm,
+                    base_motion=config.base_motion,
+                    obs_mode="rgbd" if config.poses == "perceived" else "state",
+                    width=config.width, height=config.height)
+
+
+def _owner(mask: np.ndarray, object_ids: np.ndarray) -> int:
+    owners = object_ids[mask]
+    owners = owners[owners >= 0]
+    return int(np.bincount(owners).argmax()) if owners.size else -1
+
+
+def _execution_cause(grasp: dict) -> str:
+    if grasp["reason"] == "broke" or grasp["broken"]:
+        return "broken"
+    if grasp["knocked_over"]:
+        return "knocked_over"
+    return grasp["reason"] or "slipped"
+
+
+_ENVS: dict = {}  # this process's envs, one per (config, target, band), kept across placements
 
 
 def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
-    """All five thesis objects of one scene, each grasped from a fresh start."""
-    band = placement_range(seed, PLACEMENT_RANGES)
-    try:
-        scene = build_scene(seed, n_distractors=config.distractors, distance_range=band)
-    except SceneError as exc:
-        return {"seed": seed, "skipped": str(exc), "episodes": []}
-    episodes = []
-    for placed in scene.objects:
-        if placed.kind not in THESIS_OBJECTS:
-            continue
-        data = mujoco.MjData(scene.model)
-        scene.reset(data)
-        start = time.perf_counter()
-        outcome = run_grasp(scene, data, placed.name, side=config.side)
-        episodes.append({"object": placed.kind, "distance": round(placed.distance, 3),
-                         "attempted": outcome.attempted,
-                         "success": outcome.success, "reason": outcome.reason,
-                         "stage": outcome.stage.value, "detail": outcome.detail,
-                         "broken": outcome.broken, "knocked_over": outcome.knocked_over,
-                         "peak_squeeze_n": round(outcome.peak_squeeze, 2),
-                         "sim_seconds": round(outcome.duration, 2),
-                         "wall_seconds": round(time.perf_counter() - start, 3)})
-    return {"seed": seed, "distance_range": list(band), "episodes": episodes}
+    """One placement: perceive (or read the truth), plan, grasp; what happened and why."""
+    target, band = placement(seed, config)
+    env = _ENVS.get((config, target, band))
+    if env is None:
+        env = _ENVS[(config, target, band)] = make_env(target, band, config)
+    start = time.perf_counter()
+    observation, info = env.reset(seed=seed)
+    index = info["target_index"]
+    truth = np.asarray(info["object_poses"][index])
+    record = {"seed": seed, "object": target, "band": band, "scene_seed": info["scene_seed"],
+              "distance": round(float(np.hypot(*truth[:2, 3])), 4)}
+    if config.poses == "truth":
+        policy = OracleGraspPolicy(arm=config.arm, base_motion=config.base_motion)
+    else:
+        policy = PerceptionGraspPolicy(target=target, arm=config.arm,
+                                       base_motion=config.base_motion)
+    drives, contacts = 0, 0
+    for _ in range(MAX_ACTIONS):
+        action, cause, chosen_right = _act(policy, observation, info, index, truth, record)
+        if action is None:
+            break
+        observation, reward, terminated, truncated, info = env.step(action)
+        grasp = info["grasp"]
+        if grasp["stage"] != "drove":
+            break
+        drives += 1
+        contacts += info["drive"]["table_contact_steps"]
+        truth = np.asarray(info["object_poses"][index])  # in the new base frame
+    if config.base_motion:
+        record.update(drives=drives, table_contact_steps=contacts)
+    if action is None:
+        record.update(success=False, cause=cause, attempted=False,
+                      wall_seconds=round(time.perf_counter() - start, 2))
+        return record
+    record.update(success=bool(info["is_success"]), stage=grasp["stage"], arm=grasp["arm"],
+                  attempted=bool(grasp["attempted"]),
+                  detail=grasp["detail"], broken=bool(info["broken"]),
+                  peak_squeeze_n=round(float(grasp["peak_squeeze"]), 2),
+                  sim_seconds=round(float(grasp["duration"]), 2),
+                  wall_seconds=round(time.perf_counter() - start, 2))
+    if not record["success"]:
+        record["cause"] = ("misrecognised" if not chosen_right else
+                           "unreachable" if grasp["stage"] == "drove" else _execution_cause(grasp))
+    return record
+
+
+def _act(policy, observation: dict, info: dict, index: int, truth: np.ndarray, record: dict
+         ) -> tuple[np.ndarray | None, str | None, bool]:
+    """The policy's action on this view, or None with the cause; whether the object it aims
+    at is the target. Notes what perception saw (the last view's) in `record`."""
+    if isinstance(policy, OracleGraspPolicy):
+        action = policy(observation, info)
+        plan = policy.last_plan
+        if isinstance(plan, PlanFailure):  # the oracle found no reachable, clear grasp
+            return None, plan.reason, True
+        return action, None, True
+    action = policy(observation)
+    plan = policy.last_plan
+    perceived = policy.last_perception.objects
+    owner = {id(o): _owner(o.estimate.mask, info["object_ids"]) for o in perceived}
+    record["perceived"] = [[o.model, round(o.distance, 3), owner[id(o)] == index]
+                           for o in perceived]
+    if action is None:
+        seen = plan.reason == "not_detected" and any(owner[id(o)] == index for o in perceived)
+        return None, "misrecognised" if seen else plan.reason, False
+    if policy.looking:  # it drives closer to look again: nothing chosen yet
+        return action, None, True
+    grasped = policy.last_target
+    chosen_right = owner[id(grasped)] == index
+    if chosen_right:
+        record["position_error"] = round(float(np.linalg.norm(
+            grasped.base_from_object[:3, 3] - truth[:3, 3])), 5)
+    return action, None, chosen_right
+
+
+def _band_summary(records: list[dict]) -> dict:
+    succeeded = sum(r["success"] for r in records)
+    return {"placements": len(records), "succeeded": succeeded,
+            "success_rate": succeeded / len(records) if records else float("nan"),
+            "failures": dict(Counter(r["cause"] for r in records if not r["success"]))}
 
 
 def summarise(records: list[dict], config: GraspEvalConfig) -> dict:
-    episodes = [e for r in records for e in r["episodes"]]
-    attempted = [e for e in episodes if e["attempted"]]
-    by_object = {}
-    for kind in THESIS_OBJECTS:
-        mine = [e for e in episodes if e["object"] == kind]
-        tried = [e for e in mine if e["attempted"]]
-        by_object[kind] = {"placements": len(mine), "reachable": len(tried),
-                           "succeeded": sum(e["success"] for e in tried),
-                           "success_rate": (sum(e["success"] for e in tried) / len(tried)
-                                            if tried else float("nan")),
-                           "failures": dict(Counter(e["reason"] for e in tried if not e["success"]))}
-    succeeded = sum(e["success"] for e in attempted)
-    return {"experiment": "grasp success with ground-truth poses (taught grasps)",
-            "placements": len(episodes), "reachable": len(attempted), "succeeded": succeeded,
-            "success_rate": succeeded / len(attempted) if attempted else float("nan"),
-            "broken": sum(e["broken"] for e in episodes),
-            "knocked_over": sum(bool(e["knocked_over"]) for e in episodes),
-            "not_attempted": dict(Counter(e["reason"] for e in episodes if not e["attempted"])),
-            "by_object": by_object,
-            "seeds": sorted(r["seed"] for r in records if "skipped" not in r),
-            "skipped_seeds": sorted(r["seed"] for r in records if "skipped" in r),
+    by_band = {band: {"range_m": list(BANDS[band]),
+                      **_band_summary([r for r in records if r["band"] == band]),
+                      "thesis_success_rate": THESIS_TABLE_6_2[band]} for band in BANDS}
+    errors = [r["position_error"] for r in records if "position_error" in r]
+    return {"experiment": "thesis §6.3, Table 6.2: grasp success of the recognised object",
+            "poses": config.poses, "setting": config.setting, **_band_summary(records),
+            "unattempted": sum(not r.get("attempted", False) for r in records),
+            "by_band": by_band,
+            "by_object": {t: _band_summary([r for r in records if r["object"] == t])
+                          for t in TARGETS},
+            "broken": sum(bool(r.get("broken")) for r in records),
+            "table_contact_steps": sum(r.get("table_contact_steps", 0) for r in records),
+            "position_error_median_m": float(np.median(errors)) if errors else float("nan"),
+            "seeds": [config.seed_start, config.seed_start + config.scenes - 1],
             "config": asdict(config)}
 
 
 def markdown_table(summary: dict) -> str:
-    lines = ["| object | placements | reachable | succeeded | success rate | failures |",
+    setting = summary.get("setting", "fixed base, right arm")
+    lines = [f"Grasp success by distance, {summary['poses']} poses, {setting}, "
+             f"{summary['placements']} placements (episode seeds "
+             f"{summary['seeds'][0]}–{summary['seeds'][1]}):", "",
+             "| band | placements | succeeded | success rate | thesis | failures |",
              "| --- | ---: | ---: | ---: | ---: | --- |"]
-    for kind, row in summary["by_object"].items():
-        failures = ", ".join(f"{k} {v}" for k, v in row["failures"].items()) or "—"
-        lines.append(f"| {kind} | {row['placements']} | {row['reachable']} | {row['succeeded']} "
-                     f"| {row['success_rate']:.1%} | {failures} |")
-    lines.append(f"| **all** | {summary['placements']} | {summary['reachable']} | "
-                 f"{summary['succeeded']} | **{summary['success_rate']:.1%}** | broken "
-                 f"{summary['broken']}, knocked over {summary['knocked_over']} |")
+    for band, row in summary["by_band"].items():
+        failures = ", ".join(f"{k} {v}" for k, v in sorted(row["failures"].items())) or "—"
+        low, high = row["range_m"]
+        lines.append(f"| {band} ({low:.2f}–{high:.2f} m) | {row['placements']} | "
+                     f"{row['succeeded']} | {row['success_rate']:.1%} | "
+                     f"{row['thesis_success_rate']:.1%} | {failures} |")
+    lines.append(f"| **all** | {summary['placements']} | {summary['succeeded']} | "
+                 f"**{summary['success_rate']:.1%}** | — | broken {summary['broken']} |")
+    lines += ["", "| object | placements | succeeded | success rate |",
+              "| --- | ---: | ---: | ---: |"]
+    for name, row in summary["by_object"].items():
+        lines.append(f"| {name} | {row['placements']} | {row['succeeded']} | "
+                     f"{row['success_rate']:.1%} |")
     return "\n".join(lines) + "\n"
 
 
+def _label(summary: dict) -> str:
+    setting = summary.get("setting", "fixed base, right arm")
+    return f"{summary['poses']} poses, {setting}"
+
+
+def grasp_chart(summaries: dict[str, dict], path: Path) -> None:
+    """Bars per band: the runs given (by label: poses and setting) beside Table 6.2."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bands = list(BANDS)
+    series = [(f"ours, {label}", [summaries[label]["by_band"][b]["success_rate"]
+                                  for b in bands]) for label in sorted(summaries)]
+    series.append(("thesis (Table 6.2)", [THESIS_TABLE_6_2[b] for b in bands]))
+    figure, axis = plt.subplots(figsize=(6, 3.4), dpi=120)
+    width = 0.8 / len(series)
+    for k, (label, values) in enumerate(series):
+        positions = np.arange(len(bands)) + (k - (len(series) - 1) / 2) * width
+        axis.bar(positions, 100 * np.array(values), width, label=label)
+    axis.set_xticks(range(len(bands)), [f"{b}\n{BANDS[b][0]:.2f}–{BANDS[b][1]:.2f} m"
+                                        for b in bands])
+    axis.set_ylabel("grasp success (%)")
+    axis.set_ylim(0, 100)
+    axis.legend(fontsize=8)
+    axis.grid(True, axis="y", alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
 def run_grasp_eval(config: GraspEvalConfig, out: Path,
-                   progress: Callable[[int], object] | None = None) -> dict:
-    """Runs (or resumes) the experiment; writes `out` (JSON) and a markdown table beside it."""
+                   progress: Callable[[int], object] | None = None,
+                   workers: Workers = Workers()) -> dict:
+    """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), its markdown
+    table, and the chart `grasp_by_distance.png` beside it with every poses run found there."""
+    out = Path(out)
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    records = run_resumable(out, seeds, lambda seed: evaluate_scene(seed, config),
-                            progress=progress)
+    try:
+        records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
+                                progress=progress, workers=workers)
+    finally:
+        while _ENVS:
+            _ENVS.popitem()[1].close()
     summary = summarise(records, config)
     write_results(out, summary, markdown_table(summary))
+    found = {}
+    for path in out.parent.glob("*.json"):
+        try:
+            other = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if other.get("experiment") == summary["experiment"] and other["seeds"] == summary["seeds"]:
+            found[_label(other)] = other
+    grasp_chart(found, out.parent / "grasp_by_distance.png")
     return summary

@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from perception.pose import METHODS as POSE_METHODS
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
                                                    match_to_glass)
 from transgrasp.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.workers import Workers
 from transgrasp_env.errors import SceneError
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models
 from transgrasp_env.poses import invert_pose
@@ -228,14 +230,15 @@ def error_cdf_plot(records: Sequence[dict], methods: Sequence[str], path: Path) 
 
 
 def run_pose_eval(config: PoseEvalConfig, out: Path,
-                  progress: Callable[[int], object] | None = None) -> dict:
+                  progress: Callable[[int], object] | None = None,
+                  workers: Workers = Workers()) -> dict:
     """Runs (or resumes) the experiment; writes `out` (JSON), a markdown table and the error
     CDF (`.cdf.png`) beside it."""
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    records = run_resumable(out, seeds, lambda seed: evaluate_scene(seed, config),
+    records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
                             is_complete=lambda r: "skipped" in r or all(
                                 f"{m}_seconds" in r["detection"] for m in config.methods),
-                            progress=progress)
+                            progress=progress, workers=workers)
     summary = summarise(records, config)
     write_results(out, summary, markdown_table(summary))
     error_cdf_plot(records, config.methods, Path(out).with_suffix(".cdf.png"))

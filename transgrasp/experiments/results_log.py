@@ -6,6 +6,8 @@ import json
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from transgrasp.experiments.workers import Workers, map_seeds
+
 
 class ResultsLog:
     """One JSON object per line, keyed by seed; lines are written whole and flushed."""
@@ -38,19 +40,33 @@ class ResultsLog:
 
 def run_resumable(out: Path, seeds: Iterable[int], evaluate: Callable[[int], dict],
                   is_complete: Callable[[dict], bool] = lambda record: True,
-                  progress: Callable[[int], object] | None = None) -> list[dict]:
-    """Records for `seeds`, evaluating only those not already in the log beside `out`."""
+                  progress: Callable[[int], object] | None = None,
+                  workers: Workers = Workers()) -> list[dict]:
+    """Records for `seeds`, evaluating (on `workers`) only those not already in the log
+    beside `out`; each record is logged as it arrives. `evaluate` must pickle (a module
+    function, or a functools.partial of one) when it runs on other processes or on Ray."""
     log = ResultsLog(Path(out).with_suffix(".scenes.jsonl"))
     done = log.load()
-    records = []
-    for seed in seeds:
-        if seed not in done or not is_complete(done[seed]):
-            done[seed] = evaluate(seed)
-            log.append(done[seed])
-        records.append(done[seed])
+    seeds = list(seeds)
+    todo = [seed for seed in seeds if seed not in done or not is_complete(done[seed])]
+    if progress is not None and len(seeds) > len(todo):
+        progress(len(seeds) - len(todo))
+
+    def record(result: dict) -> None:
+        done[int(result["seed"])] = result
+        log.append(result)
         if progress is not None:
             progress(1)
-    return records
+
+    lost = map_seeds(evaluate, todo, workers, record)
+    if lost:
+        raise LostScenes(f"{len(lost)} scenes were lost to a worker that died ({lost[:5]}…); "
+                         "what finished is in the log: rerun to redo the rest")
+    return [done[seed] for seed in seeds]
+
+
+class LostScenes(RuntimeError):
+    """A worker died: its scenes are not in the log (rerun to redo them)."""
 
 
 def write_results(out: Path, summary: dict, markdown: str) -> None:

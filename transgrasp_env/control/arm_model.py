@@ -89,24 +89,31 @@ def robot_qpos_addresses(side: Side = "right") -> np.ndarray:
 
 
 def _set_shape(model: mujoco.MjModel, geom: int, position: np.ndarray, size: np.ndarray,
-               half_extents: np.ndarray) -> None:
-    """Moves a world geom and resizes it, with the bounds that collision queries read."""
+               half_extents: np.ndarray, rotation: np.ndarray | None = None) -> None:
+    """Moves (and turns) a world geom and resizes it, with the bounds collision queries read."""
     model.geom_sameframe[geom] = 0  # its pose comes from geom_pos/quat, never the world's
     model.geom_pos[geom] = position
+    quat = np.array([1.0, 0.0, 0.0, 0.0])
+    if rotation is not None:
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
+    model.geom_quat[geom] = quat
     model.geom_size[geom] = size
     model.geom_aabb[geom] = [0.0, 0.0, 0.0, *half_extents]
     model.geom_rbound[geom] = float(np.linalg.norm(half_extents))
 
 
-def place_table(model: mujoco.MjModel, table: Table) -> None:
-    """Puts the table-top box of an arm model where `table`'s top is."""
+def place_table(model: mujoco.MjModel, table: Table,
+                base_from_world: np.ndarray = np.eye(4)) -> None:
+    """Puts the table-top box of an arm model (base frame) where `table`'s top is (world)."""
     half = np.array([table.depth / 2, table.width / 2, table.thickness / 2])
-    _set_shape(model, model.geom(TABLE_GEOM).id, table.centre - [0, 0, half[2]], half, half)
+    centre = base_from_world[:3, :3] @ (table.centre - [0, 0, half[2]]) + base_from_world[:3, 3]
+    _set_shape(model, model.geom(TABLE_GEOM).id, centre, half, half, base_from_world[:3, :3])
 
 
 def place_obstacles(model: mujoco.MjModel, obstacles: tuple[Obstacle, ...], table: Table,
-                    padding: float) -> None:
-    """Stands a cylinder (radius + `padding`) on the table for each obstacle; parks the rest."""
+                    padding: float, base_from_world: np.ndarray = np.eye(4)) -> None:
+    """Stands a cylinder (radius + `padding`) on the table for each obstacle (world) in the
+    arm model (base frame); parks the rest."""
     if len(obstacles) > MAX_OBSTACLES:
         raise ValueError(f"the IK holds at most {MAX_OBSTACLES} obstacles, got {len(obstacles)}")
     for index in range(MAX_OBSTACLES):
@@ -115,8 +122,25 @@ def place_obstacles(model: mujoco.MjModel, obstacles: tuple[Obstacle, ...], tabl
             o = obstacles[index]
             half = max((o.top - table.height) / 2, 1e-3)
             radius = o.radius + padding
-            _set_shape(model, geom, np.array([o.x, o.y, table.height + half]),
+            foot = base_from_world[:3, :3] @ [o.x, o.y, table.height + half] \
+                + base_from_world[:3, 3]
+            _set_shape(model, geom, foot,
                        np.array([radius, half, 0.0]), np.array([radius, radius, half]))
         else:
             _set_shape(model, geom, np.array([0.0, 0.0, PARKED_Z - index]),
                        np.array([0.01, 0.01, 0.0]), np.array([0.01, 0.01, 0.01]))
+
+
+def world_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """The ids of the table-top box and the obstacle cylinders."""
+    return np.array([model.geom(TABLE_GEOM).id,
+                     *(model.geom(obstacle_geom(i)).id for i in range(MAX_OBSTACLES))])
+
+
+def sync_world_geoms(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Writes the placed table and obstacles into `data`'s geom poses: MuJoCo's kinematics
+    leave the world body's geoms where the data first found them."""
+    for geom in world_geoms(model):
+        data.geom_xpos[geom] = model.geom_pos[geom]
+        mujoco.mju_quat2Mat(data.geom_xmat[geom], model.geom_quat[geom])
+

@@ -28,15 +28,18 @@ FINGERTIP_REACH = 0.03  # m the fingertips reach beyond the grasp point
 FINGER_WIDTH = 0.04  # m from a pad's inner face to the outside of its fingertip, plus margin
 ARM_CLEARANCE_BELOW = 0.04  # m: objects this far below the grasp height pass under the arm
 YAW_OFFSETS = np.radians([0, 15, -15, 30, -30, 45, -45, 60, -60, 75, -75, 90, -90])
-PITCHES = np.radians([0, 20, 40])  # approach tilted down: keeps the forearm off the table
+PITCHES = np.radians([0, 20, 40, 60, 80])  # approach tilted down: keeps the forearm off the table
 
 
-SAFE_ABOVE_OBJECTS = 0.08  # m: the arm comes in this far above the tallest object
+SAFE_ABOVE_OBJECTS = 0.08  # m: the arm comes in this far above the tallest object ...
+ABOVE_STEP = 0.05  # m: ... or, out of reach there, this much lower at a time
+TRANSIT_ABOVE_TABLE = 0.25  # m: for a commanded grasp, which knows nothing of the objects,
+# the tallest is taken this tall (the library's tallest glass, the graduated cylinder)
 TRANSIT_SPEED = 0.12  # m/s of the tool frame between waypoints
 APPROACH_SPEED = 0.04  # m/s into the grasp and up with the object: the arm lags its command,
 # and the slower it goes the less it cuts the corner (a pad can clip a thin test tube)
 SETTLE_STEPS = 60  # extra IK steps allowed at a path's end to converge onto its last pose
-CLEARANCE_SLACK = 0.5  # a planned trajectory may use up to half of each clearance, no more
+CLEARANCE_SLACK = 0.8  # a planned motion may use up to this share of each clearance, no more
 
 
 @dataclass(frozen=True)
@@ -105,9 +108,10 @@ def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
 
 
 def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: float,
-               move_torso: bool) -> tuple[np.ndarray, ...] | None:
+               move_torso: bool, keep_clear: bool = True) -> tuple[np.ndarray, ...] | None:
     """The IK's configurations, one per control step, walking the tool through `poses` at
-    `speed` and settling on the last within 1 mm / 1°; None if it does not get there."""
+    `speed` and settling on the last within 1 mm / 1°; None if it does not get there, or
+    (`keep_clear`) if it passes closer to the table or an obstacle than the plan allows."""
     trajectory, q = [], np.array(q_start, dtype=float)
     for a, b in zip(poses, poses[1:]):
         steps = max(1, int(np.ceil(np.linalg.norm(b[:3, 3] - a[:3, 3]) / (speed * ik.dt))))
@@ -117,49 +121,55 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
     for _ in range(SETTLE_STEPS):
         position, orientation = pose_error(ik.tool_pose(q), poses[-1])
         if position <= POSITION_TOLERANCE and orientation <= ORIENTATION_TOLERANCE:
-            return tuple(trajectory) if _keeps_clear(ik, trajectory) else None
+            return tuple(trajectory) if not keep_clear or keeps_clear(ik, trajectory) else None
         q = ik.step(q, poses[-1], move_torso)
         trajectory.append(q)
     return None
 
 
-def _keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
-    """Whether every other configuration (and the last) keeps half the IK's clearances."""
+def keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
+    """Whether every other configuration (and the last) keeps at least half of each of the
+    IK's clearances."""
     checked = trajectory[::2] + trajectory[-1:]
-    return all(ik.clearance_violation(q) <= _allowed_violation(ik) for q in checked)
-
-
-def _allowed_violation(ik: ArmIK) -> float:
-    return CLEARANCE_SLACK * min(limit.minimum_distance_from_collisions
-                                 for limit in ik.clearance_limits)
+    return all(ik.clearance_used(q) <= CLEARANCE_SLACK for q in checked)
 
 
 def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
-                   grasp_pose: np.ndarray, tallest: float) -> GraspPlan | None:
-    """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any."""
+                   grasp_pose: np.ndarray, tallest: float, keep_clear: bool = True
+                   ) -> GraspPlan | None:
+    """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any.
+
+    The arm comes in `SAFE_ABOVE_OBJECTS` over `tallest`, or, where it cannot go on from
+    that high over the pre-grasp to the grasp, as high as it can (in `ABOVE_STEP` steps). A planner
+    keeps every path clear (`keep_clear`); an executor of a commanded grasp only tracks it
+    (what it touches, it touches)."""
     pre_grasp = grasp_pose.copy()
     pre_grasp[:3, 3] -= PRE_GRASP_BACKOFF * grasp_pose[:3, 0]
     lift = grasp_pose.copy()
     lift[2, 3] += LIFT_HEIGHT
-    above = pre_grasp.copy()
-    above[2, 3] = max(above[2, 3], tallest + SAFE_ABOVE_OBJECTS)
-    solutions = []
-    q = q_start
-    for pose, move_torso in ((above, True), (pre_grasp, False), (grasp_pose, False),
-                             (lift, False)):
-        solution = ik.solve(q, pose, move_torso)
-        if not solution.reached:
-            return None
-        solutions.append(solution)
-        q = solution.q
+    if not ik.solve(q_start, grasp_pose, True).reached:
+        return None  # the grasp itself is out of reach: no way in will help
+    highest = max(pre_grasp[2, 3], tallest + SAFE_ABOVE_OBJECTS)
+    for height in np.arange(highest, pre_grasp[2, 3] - 1e-9, -ABOVE_STEP):
+        above = pre_grasp.copy()
+        above[2, 3] = height
+        solutions = _solve_chain(ik, q_start, ((above, True), (pre_grasp, False),
+                                               (grasp_pose, False), (lift, False)))
+        if solutions is not None:
+            break
+    else:
+        return None
     start = ik.tool_pose(q_start)
-    transit = track_path(ik, q_start, [start, above, pre_grasp], TRANSIT_SPEED, True)
+    transit = track_path(ik, q_start, [start, above, pre_grasp], TRANSIT_SPEED, True,
+                         keep_clear)
     if transit is None:
         return None
-    approach_path = track_path(ik, transit[-1], [pre_grasp, grasp_pose], APPROACH_SPEED, False)
+    approach_path = track_path(ik, transit[-1], [pre_grasp, grasp_pose], APPROACH_SPEED, False,
+                               keep_clear)
     if approach_path is None:
         return None
-    lift_path = track_path(ik, approach_path[-1], [grasp_pose, lift], APPROACH_SPEED, False)
+    lift_path = track_path(ik, approach_path[-1], [grasp_pose, lift], APPROACH_SPEED, False,
+                           keep_clear)
     if lift_path is None:
         return None
     approach = grasp_pose[:3, 0]
@@ -170,38 +180,63 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                      lift_path=lift_path)
 
 
+def _solve_chain(ik: ArmIK, q: np.ndarray, poses) -> list[IKSolution] | None:
+    """The IK's solutions reaching each (pose, move_torso) in turn, or None at a miss."""
+    solutions = []
+    for pose, move_torso in poses:
+        solution = ik.solve(q, pose, move_torso)
+        if not solution.reached:
+            return None
+        solutions.append(solution)
+        q = solution.q
+    return solutions
+
+
+def executor_plan(executor: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
+                  grasp_pose: np.ndarray) -> GraspPlan | None:
+    """The motion the env's `grasp_pose` execution makes for a commanded grasp: planned
+    with an IK that knows the table and nothing else, in as high as the library's tallest
+    object allows, every path only tracked. None if the IK misses a waypoint."""
+    return plan_waypoints(executor, q_start, target, grasp, grasp_pose,
+                          executor.table.height + TRANSIT_ABOVE_TABLE, keep_clear=False)
+
+
 def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose: np.ndarray,
                others: list[Obstacle]) -> GraspPlan | PlanFailure:
     """The first reachable, clear grasp of `target` (at `target_pose`) from IK
-    configuration `q_start`, or why there is none."""
+    configuration `q_start`, or why there is none.
+
+    Each candidate's motion is the one a commanded grasp is executed with
+    (`executor_plan`); it is taken when every configuration of it keeps half of `ik`'s
+    clearances from the table and from `others` (`ik`'s obstacles)."""
     shoulder = ik.shoulder_position(q_start)
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
-    tallest = tallest_top(target, target_pose, others)
-    blocked, unreachable = 0, []
+    executor = ArmIK(ik.side, ik.table, (), ik.dt, ik.base_pose)
+    corridor_blocked, motion_blocked, unreachable = 0, 0, 0
     candidates = [(grasp, pitch, offset) for grasp in target.definition.grasps
                   for pitch in PITCHES for offset in YAW_OFFSETS]
     for grasp, pitch, offset in candidates:
         point = position + target_pose[:3, 2] * grasp.height
         yaw = float(facing + offset)
         if corridor_conflicts(point, yaw, grasp.opening, others):
-            blocked += 1
+            corridor_blocked += 1
             continue
-        grasp_pose = side_grasp_pose(point, yaw, float(pitch))
-        plan = plan_waypoints(ik, q_start, target.name, grasp, grasp_pose, tallest)
-        if plan is not None:
+        plan = executor_plan(executor, q_start, target.name, grasp,
+                             side_grasp_pose(point, yaw, float(pitch)))
+        if plan is None:
+            unreachable += 1
+        elif all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
+                                                            plan.lift_path)):
             return plan
-        unreachable.append(f"{grasp.name}@{np.degrees(yaw):.0f}°/{np.degrees(pitch):.0f}°")
-    if unreachable:
+        else:
+            motion_blocked += 1
+    if unreachable and not motion_blocked:
         return PlanFailure(target.name, "unreachable",
-                           f"IK misses 1 mm / 1° for all {len(unreachable)} clear approaches")
+                           f"IK misses 1 mm / 1° for all {unreachable} clear approaches")
     return PlanFailure(target.name, "blocked",
-                       f"all {blocked} approaches pass through other objects")
-
-
-def tallest_top(target: PlacedObject, target_pose: np.ndarray, others: list[Obstacle]) -> float:
-    """Height (z, m) of the highest object top, the target's included."""
-    return max([o.top for o in others] + [target_pose[2, 3] + target.definition.profile.height])
+                       f"{corridor_blocked} approaches pass through other objects, the arm "
+                       f"would touch them on {motion_blocked}, {unreachable} out of reach")
 
 
 def other_objects(data: mujoco.MjData, objects: tuple[PlacedObject, ...], target: str

@@ -16,14 +16,14 @@ from enum import Enum
 import mujoco
 import numpy as np
 
-from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, other_objects,
-                                                  plan_grasp, plan_waypoints, tallest_top)
+from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, executor_plan,
+                                                  other_objects, plan_grasp)
 from transgrasp_env.control.grasp_success import evaluate
 from transgrasp_env.control.gripper import Gripper
 from transgrasp_env.control.ik import ArmIK
 from transgrasp_env.objects import Grasp
 from transgrasp_env.poses import body_pose, pose_error, site_pose
-from transgrasp_env.pr2.names import Side, tool_frame
+from transgrasp_env.pr2.names import BASE_BODY, Side, tool_frame
 from transgrasp_env.scene import Scene
 
 SQUEEZE = 15.0  # N: the gripper's max effort when closing on glass
@@ -102,23 +102,26 @@ class GraspSequence:
 
     def _begin(self, data: mujoco.MjData) -> None:
         model = self.scene.model
-        target_pose = body_pose(data, self.body)
-        others = other_objects(data, self.scene.objects, self.placed.name)
-        self.ik = ArmIK(self.side, self.scene.table, others, self.control_dt)
-        self._actuators = np.array([model.actuator(j.removesuffix("_joint")).id
-                                    for j in self.ik.joints])
-        q_start = self.ik.from_robot(data.qpos)
-        if self._imposed is None:
-            self.plan = plan_grasp(self.ik, q_start, self.placed, target_pose, others)
-        else:
+        table = self.scene.table
+        base = body_pose(data, model.body(BASE_BODY).id)
+        if self._imposed is None:  # planned here, around the objects where they stand
+            others = other_objects(data, self.scene.objects, self.placed.name)
+            self.ik = ArmIK(self.side, table, others, self.control_dt, base)
+            q_start = self.ik.from_robot(data.qpos)
+            self.plan = plan_grasp(self.ik, q_start, self.placed, body_pose(data, self.body),
+                                   others)
+        else:  # a commanded grasp knows the table and nothing else of the world
             pose, opening = self._imposed
+            self.ik = ArmIK(self.side, table, (), self.control_dt, base)
+            q_start = self.ik.from_robot(data.qpos)
             opening = self.gripper.max_opening if opening is None else opening
-            grasp = Grasp(name="commanded", height=float(pose[2, 3] - target_pose[2, 3]),
+            grasp = Grasp(name="commanded", height=float(pose[2, 3] - table.height),
                           opening=min(opening, self.gripper.max_opening))
-            tallest = tallest_top(self.placed, target_pose, others)
-            self.plan = (plan_waypoints(self.ik, q_start, self.placed.name, grasp, pose, tallest)
+            self.plan = (executor_plan(self.ik, q_start, self.placed.name, grasp, pose)
                          or PlanFailure(self.placed.name, "unreachable",
                                         "the IK misses the commanded grasp by more than 1 mm / 1°"))
+        self._actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                    for j in self.ik.joints])
         self._start = {o.name: data.body(o.name).xpos.copy() for o in self.scene.objects}
         self._q_command = q_start
         if isinstance(self.plan, PlanFailure):

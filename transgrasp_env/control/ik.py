@@ -19,7 +19,7 @@ import numpy as np
 
 from transgrasp_env.control.arm_model import (MAX_OBSTACLES, TABLE_GEOM, Obstacle, arm_joint_names,
                                               arm_model, home_configuration, obstacle_geom,
-                                              place_obstacles, place_table,
+                                              place_obstacles, place_table, sync_world_geoms,
                                               robot_qpos_addresses)
 from transgrasp_env.poses import pose_error
 from transgrasp_env.pr2.model import joint_max_velocity
@@ -69,15 +69,17 @@ class ArmIK:
 
     Configurations are the IK's 8 joints (`joints`: torso, then the arm); `from_robot`
     takes them out of a robot qpos. `obstacles` are kept clear of, as is the table.
+    `base_pose` is where the robot's base stands (world 4×4, default the world origin):
+    every pose in and out is in the world; the arm model itself works in the base frame.
     """
 
     def __init__(self, side: Side = "right", table: Table = Table(),
-                 obstacles: Sequence[Obstacle] = (), dt: float = 0.04) -> None:
+                 obstacles: Sequence[Obstacle] = (), dt: float = 0.04,
+                 base_pose: np.ndarray | None = None) -> None:
         self.side, self.table, self.dt = side, table, dt
         self.obstacles = tuple(obstacles)
         self.model = copy.copy(arm_model(side))  # this IK's table and obstacles go in its copy
-        place_table(self.model, table)
-        place_obstacles(self.model, self.obstacles, table, OBSTACLE_PADDING)
+        self.set_base_pose(np.eye(4) if base_pose is None else base_pose)
         self.joints = arm_joint_names(side)
         self.frame = tool_frame(side)
         self.configuration = mink.Configuration(self.model)
@@ -97,6 +99,17 @@ class ArmIK:
         self.clearance_limits = self._clearance_limits(len(self.obstacles))
         self.limits += self.clearance_limits
         self._robot_qpos = robot_qpos_addresses(side)
+
+    def set_base_pose(self, base_pose: np.ndarray) -> None:
+        """The base stands at `base_pose` (world 4×4): the table and obstacles move in the
+        arm model's (base) frame."""
+        self.base_pose = np.array(base_pose, dtype=float)
+        self._base_from_world = np.linalg.inv(self.base_pose)
+        place_table(self.model, self.table, self._base_from_world)
+        place_obstacles(self.model, self.obstacles, self.table, OBSTACLE_PADDING,
+                        self._base_from_world)
+        if hasattr(self, "configuration"):  # moved after the IK's data was made
+            sync_world_geoms(self.model, self.configuration.data)
 
     def _clearance_limits(self, n_obstacles: int) -> list[mink.CollisionAvoidanceLimit]:
         model = self.model
@@ -127,15 +140,18 @@ class ArmIK:
         """World 4×4 pose of the tool frame at `q` (default: the configuration last handed in)."""
         if q is not None:
             self.configuration.update(q)
-        return self.configuration.get_transform_frame_to_world(self.frame, "site").as_matrix()
+        return self.base_pose @ self.configuration.get_transform_frame_to_world(
+            self.frame, "site").as_matrix()
 
     def shoulder_position(self, q: np.ndarray) -> np.ndarray:
         """World position of the arm's shoulder at `q` (it moves with the torso only)."""
         self.configuration.update(q)
-        return self.configuration.data.body(f"{side_prefix(self.side)}_{SHOULDER_BODY}").xpos.copy()
+        position = self.configuration.data.body(f"{side_prefix(self.side)}_{SHOULDER_BODY}").xpos
+        return self.base_pose[:3, :3] @ position + self.base_pose[:3, 3]
 
-    def clearance_violation(self, q: np.ndarray) -> float:
-        """How far (m) `q` is inside the worst of the clearances this IK keeps; 0 if none.
+    def clearance_used(self, q: np.ndarray) -> float:
+        """The largest share of any clearance this IK keeps that `q` eats into: 0 when every
+        pair keeps its clearance, 1 when one touches, above 1 when one is inside another.
 
         The collision limits linearise around one closest point per geom pair, so a flat
         link sliding over the table can slip in at another point: plans check with this.
@@ -148,14 +164,14 @@ class ArmIK:
             for g1, g2 in limit.geom_id_pairs:
                 distance = mujoco.mj_geomDistance(self.model, self.configuration.data, g1, g2,
                                                   keep, fromto)
-                worst = max(worst, keep - distance)
+                worst = max(worst, (keep - distance) / keep)
         return worst
 
     def step(self, q: np.ndarray, target: np.ndarray, move_torso: bool = True) -> np.ndarray:
         """One control step from `q` toward `target` (world 4×4): the next configuration."""
         configuration = self.configuration
         configuration.update(q)
-        self.frame_task.set_target(_se3(target))
+        self.frame_task.set_target(_se3(self._base_from_world @ target))
         velocity = mink.solve_ik(configuration, self.tasks, self.dt, "daqp", limits=self.limits,
                                  constraints=None if move_torso else self.hold_torso)
         return configuration.integrate(velocity, self.dt)

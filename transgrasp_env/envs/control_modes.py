@@ -1,8 +1,9 @@
 """The env's control modes: each owns its action space and what one action does.
 
 A mode acts on a `Simulation` (the env): the compiled scene, its `MjData`, the target and
-the one call that advances physics by a control step. `ee_delta` and `joint_pos` write
-actuator targets and advance one control step; `grasp_pose` runs a whole grasp sequence.
+the one call that advances physics by a control step. `ee_delta`, `base_ee_delta` and
+`joint_pos` write actuator targets and advance one control step; `grasp_pose` runs a whole
+grasp sequence, or, with base motion, first drives the base to where it can.
 """
 
 from __future__ import annotations
@@ -15,12 +16,20 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from transgrasp_env.control import ArmIK, GraspSequence, Gripper
+from transgrasp_env.control import ArmIK, GraspSequence, Gripper, look_at
+from transgrasp_env.control.base_drive import (MAX_ACCELERATION, MAX_SPEED, MAX_TURN_ACCELERATION,
+                                               MAX_TURN_RATE, BaseDrive)
+from transgrasp_env.control.base_planner import path_length
+from transgrasp_env.control.stand_choice import executor_choice
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
-from transgrasp_env.poses import site_pose
+from transgrasp_env.objects import Grasp
+from transgrasp_env.poses import body_pose, site_pose
 from transgrasp_env.pr2.model import bare_pr2
-from transgrasp_env.pr2.names import TORSO_JOINT, Side, arm_joints, tool_frame
+from transgrasp_env.pr2.names import (BASE_BODY, BASE_JOINTS, HEAD_JOINTS, TORSO_JOINT, Side,
+                                      arm_joints, tool_frame)
 from transgrasp_env.scene import Scene
+
+HEAD_TURN_TIME = 1.0  # s the head is given to turn onto the grasp after a drive
 
 GRASP_POSITION_LOW = (0.0, -1.5, 0.0)  # m, base frame
 GRASP_POSITION_HIGH = (2.0, 1.5, 2.0)
@@ -41,6 +50,9 @@ class Simulation(Protocol):
     def physics_step(self) -> None:
         """One physics step, with the glass watched for breaking."""
 
+    def robot_touches_table(self) -> bool:
+        """Whether any robot geom touches the table (top or legs) now."""
+
     def control_step_done(self) -> None:
         """After the physics steps of one control step (records a frame if asked)."""
 
@@ -52,6 +64,9 @@ class ControlMode(ABC):
 
     def __init__(self, side: Side = "right") -> None:
         robot = bare_pr2()
+        if side not in ("right", "left"):
+            raise ValueError(f"{self.name} moves one arm: arm must be 'right' or 'left', got "
+                             f"{side!r}" + (" ('auto' is for grasp_pose)" if side == "auto" else ""))
         self.side = side
         self.joints = (TORSO_JOINT, *arm_joints(side))
         self.max_opening = Gripper(robot, side).max_opening
@@ -70,6 +85,11 @@ class ControlMode(ABC):
         self.site = model.site(tool_frame(self.side)).id
         self.substeps = max(1, round(sim.control_dt / model.opt.timestep))
         self.gripper.command(model, sim.data, self.max_opening)
+        self.base_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                        for j in BASE_JOINTS])
+        self.head_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                        for j in HEAD_JOINTS])
+        self.base_body = model.body(BASE_BODY).id
 
     @abstractmethod
     def apply(self, action: np.ndarray, sim: Simulation) -> None:
@@ -107,6 +127,44 @@ class EndEffectorDelta(ControlMode):
         self.q_command = self.ik.step(self.q_command, self.target, move_torso=True)
         sim.data.ctrl[self.actuators] = self.q_command
         self._advance(sim, 0.5 * (action[6] + 1.0) * self.max_opening)
+
+
+class BaseEndEffectorDelta(EndEffectorDelta):
+    """`base_ee_delta`: drive the base (velocity in its own frame) and step the tool frame's
+    target, held in the base frame so that it rides along with the base."""
+
+    name = "base_ee_delta"
+
+    def _action_space(self) -> spaces.Box:
+        return spaces.Box(-1.0, 1.0, (10,), np.float32)
+
+    def begin(self, sim: Simulation) -> None:
+        super().begin(sim)
+        self.base_command = sim.data.ctrl[self.base_actuators].copy()  # x, y, yaw (world)
+        self.base_velocity = np.zeros(3)  # vx, vy (base frame), yaw rate
+        self.target = np.linalg.inv(sim.world_from_base()) @ self.target  # base frame
+
+    def apply(self, action: np.ndarray, sim: Simulation) -> None:
+        dt = sim.control_dt
+        wanted = np.asarray(action[:3], dtype=float) * [MAX_SPEED, MAX_SPEED, MAX_TURN_RATE]
+        limit = np.array([MAX_ACCELERATION, MAX_ACCELERATION, MAX_TURN_ACCELERATION]) * dt
+        self.base_velocity += np.clip(wanted - self.base_velocity, -limit, limit)
+        speed = np.hypot(*self.base_velocity[:2])
+        if speed > MAX_SPEED:
+            self.base_velocity[:2] *= MAX_SPEED / speed
+        yaw = self.base_command[2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        vx, vy, turn = self.base_velocity
+        self.base_command += np.array([c * vx - s * vy, s * vx + c * vy, turn]) * dt
+        sim.data.ctrl[self.base_actuators] = self.base_command
+        world_from_base = sim.world_from_base()
+        self.ik.set_base_pose(world_from_base)
+        tool = np.linalg.inv(world_from_base) @ site_pose(sim.data, self.site)
+        advance_target(self.target, action[3:], tool[:3, 3], self.POSITION_STEP,
+                       self.ROTATION_STEP, self.TARGET_LEAD)
+        self.q_command = self.ik.step(self.q_command, world_from_base @ self.target, True)
+        sim.data.ctrl[self.actuators] = self.q_command
+        self._advance(sim, 0.5 * (action[9] + 1.0) * self.max_opening)
 
 
 def advance_target(target: np.ndarray, action: np.ndarray, tool_position: np.ndarray,
@@ -149,9 +207,18 @@ class JointPositions(ControlMode):
 
 
 class GraspPose(ControlMode):
-    """`grasp_pose`: one grasp (tool pose in the base frame + opening), run start to end."""
+    """`grasp_pose`: one grasp (tool pose in the base frame + opening), run start to end.
+
+    `arm="auto"` grasps with the arm that reaches it (nearest shoulder first). With
+    `base_motion`, a grasp no arm reaches from where the base stands drives the base to
+    the nearest stand (in travel) along the table from which one does, turns the head onto
+    it and ends the step there: the next action, from the new view, grasps."""
 
     name = "grasp_pose"
+
+    def __init__(self, side: str = "right", base_motion: bool = False) -> None:
+        self.arm, self.base_motion = side, bool(base_motion)
+        super().__init__("right" if side == "auto" else side)
 
     def _action_space(self) -> spaces.Box:
         low = np.array([*GRASP_POSITION_LOW, -np.pi, -np.pi, -np.pi, 0.0], np.float32)
@@ -160,8 +227,22 @@ class GraspPose(ControlMode):
 
     def apply(self, action: np.ndarray, sim: Simulation) -> None:
         pose_base, opening = grasp_pose_from_action(action)
+        pose = sim.world_from_base() @ pose_base
+        if self.arm == "auto" or self.base_motion:
+            grasp = Grasp(name="commanded", height=float(pose[2, 3] - sim.scene.table.height),
+                          opening=min(opening, self.max_opening))
+            choice = executor_choice(sim.scene.table, sim.world_from_base(), sim.data.qpos,
+                                     sim.target_name, grasp, pose, self.arm, self.base_motion)
+            if choice is not None:
+                self._use_arm(choice.side, sim)
+                if choice.stand is not None:
+                    self.extra_info = {"grasp": _not_attempted(sim.target_name, "drove", (
+                        f"drove {path_length(list(choice.path)):.2f} m to the table's "
+                        f"{choice.stand.edge} edge; grasp again from there")),
+                                       "drive": self._drive(choice.path, pose[:3, 3], sim)}
+                    return
         sequence = GraspSequence(sim.scene, sim.target_name, self.side, sim.control_dt,
-                                 grasp_pose=sim.world_from_base() @ pose_base, opening=opening)
+                                 grasp_pose=pose, opening=opening)
         while not sequence.done:
             sequence.update(sim.data)
             for _ in range(self.substeps):
@@ -170,8 +251,54 @@ class GraspPose(ControlMode):
             sim.control_step_done()
         outcome = asdict(sequence.outcome)
         outcome["stage"] = sequence.outcome.stage.value
+        outcome["arm"] = self.side
         self.extra_info = {"grasp": outcome}
+
+    def begin(self, sim: Simulation) -> None:
+        self.side = "right" if self.arm == "auto" else self.arm  # each episode starts so
+        self.joints = (TORSO_JOINT, *arm_joints(self.side))
+        super().begin(sim)
+
+    def _use_arm(self, side: Side, sim: Simulation) -> None:
+        if side != self.side:
+            self.side = side
+            self.joints = (TORSO_JOINT, *arm_joints(side))
+            model = sim.scene.model
+            self.gripper = Gripper(model, side)
+            self.actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                       for j in self.joints])
+            self.site = model.site(tool_frame(side)).id
+
+    def _drive(self, path, look_point: np.ndarray, sim: Simulation) -> dict:
+        """Drives the base along `path`, then turns the head onto `look_point`; counts the
+        control steps on which the robot touched the table."""
+        model, data = sim.scene.model, sim.data
+        drive = BaseDrive(list(path))
+        steps = int(np.ceil(drive.duration / sim.control_dt))
+        touching, head = 0, None
+        for k in range(1, steps + 1 + int(np.ceil(HEAD_TURN_TIME / sim.control_dt))):
+            data.ctrl[self.base_actuators] = drive.at(k * sim.control_dt)
+            if k > steps and head is None:
+                head = look_at(model, data, look_point)
+                data.ctrl[self.head_actuators] = head
+            touched = False
+            for _ in range(self.substeps):
+                sim.physics_step()
+                touched = touched or sim.robot_touches_table()
+            touching += touched
+            sim.control_step_done()
+        end = body_pose(data, self.base_body)
+        return {"path": [list(p) for p in path], "duration": round(steps * sim.control_dt, 3),
+                "table_contact_steps": int(touching),
+                "base_pose": end}
+
+
+def _not_attempted(target: str, reason: str, detail: str) -> dict:
+    return {"target": target, "attempted": False, "success": False, "stage": "drove",
+            "reason": reason, "detail": detail, "broken": False, "peak_squeeze": 0.0,
+            "knocked_over": [], "duration": 0.0, "arm": ""}
 
 
 CONTROL_MODES: dict[str, type[ControlMode]] = {
-    mode.name: mode for mode in (EndEffectorDelta, JointPositions, GraspPose)}
+    mode.name: mode for mode in (EndEffectorDelta, BaseEndEffectorDelta, JointPositions,
+                                 GraspPose)}

@@ -6,7 +6,10 @@ A simulated PR2 stands before a lab table of glassware (the thesis's five object
 default) and opaque distractors, placed from a seed. It sees the table through its head
 Kinect, whose depth has holes where glass, dark and shiny things are — as a real Kinect's
 has. The task: pick up the *target* glass object (by default the nearest one) with the
-right arm. Each `reset` builds a new scene from the env's random stream (0.1–0.2 s to build;
+right arm (or the left, or whichever reaches: `arm`). By default the base stands where it
+starts, as in the thesis; with `base_motion=True` it drives round the table.
+
+Each `reset` builds a new scene from the env's random stream (0.1–0.2 s to build;
 recent scenes are cached, so a repeated seed resets fast) and lets the placed objects
 settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts them to sleep: an episode starts with
 the scene at rest, as a robot finds it.
@@ -17,7 +20,8 @@ the scene at rest, as a robot finds it.
 | --- | --- | --- | --- |
 | `"ee_delta"` (default) | (7,) float32 | [-1, 1] | `[dx, dy, dz]` × 0.01 m, `[rx, ry, rz]` × 0.05 rad (rotation vector, world/base axes) of the tool frame's target, and the gripper: −1 closed … +1 fully open (≈0.092 m). Solved by the mink differential IK (torso + arm, joint/velocity limits, table clearance) each step. |
 | `"joint_pos"` | (9,) float32 | joint ranges; opening [0, ≈0.092] | position targets for `torso_lift_joint` (m), the 7 arm joints shoulder → wrist (rad), and the gripper opening (m) |
-| `"grasp_pose"` | (7,) float32 | x [0, 2], y [-1.5, 1.5], z [0, 2] m; rotvec [-π, π]; opening [0, ≈0.092] m | one grasp: tool-frame position + rotation vector in the robot's base frame, and the pre-grasp opening. The step runs the whole above → pre-grasp → approach → close → lift → hold sequence (a few simulated seconds). `grasp_pose_action(pose_4x4, opening)` builds one. |
+| `"base_ee_delta"` | (10,) float32 | [-1, 1] | the base's velocity in its own frame — `[vx, vy]` × 0.5 m/s, `ω` × 1.0 rad/s, reached at ≤ 1 m/s², 1 rad/s² — then the 7 of `ee_delta`, the tool target held in the base frame (it rides along as the base drives) |
+| `"grasp_pose"` | (7,) float32 | x [0, 2], y [-1.5, 1.5], z [0, 2] m; rotvec [-π, π]; opening [0, ≈0.092] m | one grasp: tool-frame position + rotation vector in the robot's base frame, and the pre-grasp opening. The step runs the whole above → pre-grasp → approach → close → lift → hold sequence (a few simulated seconds). `grasp_pose_action(pose_4x4, opening)` builds one. With `arm="auto"` the arm that reaches it grasps (nearer shoulder first). With `base_motion=True`, a grasp no arm reaches from where the base stands drives the base to the nearest stand (in travel) along the table's edges from which one does, round the table if need be, turns the head onto it and ends the step there (`info["grasp"]["stage"] == "drove"`): the next action, from the new view, grasps. |
 
 Bad actions: a wrong shape or a NaN/inf entry raises `InvalidAction` (a `ValueError`);
 values outside the Box are clipped to it (the Gymnasium convention).
@@ -25,7 +29,8 @@ values outside the Box are clipped to it (the Gymnasium convention).
 ## Observation space
 
 A `Dict`. Poses are 4×4 homogeneous transforms (float64) in the robot's base frame
-(`base_footprint`; it coincides with MuJoCo's world frame, the base does not move).
+(`base_footprint`, on the floor under the base's centre; it starts at MuJoCo's world
+origin and moves with the base), except `base_pose`.
 
 | key | shape, dtype | modes | meaning |
 | --- | --- | --- | --- |
@@ -37,6 +42,7 @@ A `Dict`. Poses are 4×4 homogeneous transforms (float64) in the robot's base fr
 | `tool_pose` | (4, 4) float64 | all | the controlled gripper's tool frame (x = approach, y = across the fingers) |
 | `camera_K` | (3, 3) float64 | all | head Kinect intrinsics at H×W |
 | `camera_pose` | (4, 4) float64 | all | head Kinect pose, ROS optical frame (x right, y down, z ahead) |
+| `base_pose` | (4, 4) float64 | all | the base frame in the world (exact: the simulation's odometry has no drift) |
 | `object_poses` | (N, 4, 4) float64 | state | every object's pose (bottom centre, z up), in scene order |
 | `target_pose` | (4, 4) float64 | state | the target object's pose |
 
@@ -54,7 +60,9 @@ adds the object poses and renders nothing.
 | `object_ids` | rgbd only: (H, W) int16, index of the object seen at each pixel, −1 = none |
 | `lift_height`, `pad_forces` | target's bottom above the table (m); the controlled pads' squeeze on it (N): each pad's net contact force along its face normal |
 | `scene_seed` | the seed the scene was built from |
-| `grasp` | grasp_pose only: the sequence's outcome (`attempted`, `success`, `stage`, `reason`, `detail`, `broken`, `peak_squeeze`, `knocked_over`, `duration`) |
+| `base_pose` | the base frame in the world (as the observation's) |
+| `drive` | grasp_pose with base motion, after a drive: `path` (world x, y, yaw waypoints), `duration` (s), `table_contact_steps` (control steps on which the robot touched the table: 0 on a clean drive), `base_pose` |
+| `grasp` | grasp_pose only: the sequence's outcome (`attempted`, `success`, `stage`, `reason`, `detail`, `broken`, `peak_squeeze`, `knocked_over`, `duration`, `arm`) |
 | `frames` | with `reset(options={"record_frames": True})` and `render_mode="rgb_array"`: rendered frames of the step, one per control step (40 ms) |
 
 ## Rewards
@@ -80,14 +88,18 @@ attempt does not end the episode; the next action tries again from where the arm
 | `objects` | the thesis's five | glassware names or `.toml` object files |
 | `n_distractors` / `distractors` | 3 / None | number of opaque distractors drawn from the library, or a list of them |
 | `distance_range` | (0.45, 1.0) | objects' horizontal distance from the robot (m) |
+| `object_ranges` | None | distance ranges of single objects, by name, overriding `distance_range` (e.g. `{"beaker_250ml": (0.35, 0.5)}`) |
 | `target` | `"nearest"` | `"nearest"` glass object, `"random"` glass object (from the env's RNG), or an object name |
 | `obs_mode` | `"rgbd"` | `"rgbd"` or `"state"` |
-| `control_mode` | `"ee_delta"` | `"ee_delta"`, `"joint_pos"` or `"grasp_pose"` |
+| `control_mode` | `"ee_delta"` | `"ee_delta"`, `"base_ee_delta"`, `"joint_pos"` or `"grasp_pose"` |
+| `arm` | `"right"` | the arm controlled: `"right"`, `"left"`, or (grasp_pose) `"auto"` |
+| `base_motion` | False | grasp_pose: drive the base where a grasp needs it (see Action space); base_ee_delta drives it anyway. False keeps the thesis's fixed base |
 | `reward_type` | `"sparse"` | `"sparse"` or `"dense"` |
 | `width`, `height` | 640, 480 | head Kinect image size (4:3) |
 | `kinect_config` | defaults | a `KinectConfig` or a dict of its fields: the sensor-model switches (`{"ideal": True}` switches every effect off) |
-| `render_mode` | None | `"rgb_array"` / `"depth_array"` (outside "overview" camera; depth in metres), `"human"` (`mujoco.viewer`; without a display it warns once and shows nothing) |
+| `render_mode` | None | `"rgb_array"` / `"depth_array"` (an outside camera, `render_camera`; depth in metres), `"human"` (`mujoco.viewer`; without a display it warns once and shows nothing) |
 | `render_width`, `render_height` | 640, 480 | size of rendered frames |
+| `render_camera` | `"overview"` | the scene camera `rgb_array` / `depth_array` render from (`"grasp_view"`: from the robot's front left, where the right gripper is seen reaching the glass) |
 | `scene_cache_size` | 4 | compiled scenes kept for reuse |
 
 `reset(options=...)`: `scene_seed` (build that scene instead of drawing one; a seed whose
@@ -102,7 +114,7 @@ context inherited through `fork` hangs).
 
 ## Version history
 
-* v0: initial release (25 Hz control, 4 physics steps of 10 ms a control step; objects
+* v0: initial release (base motion, either arm and `base_ee_delta` added before release) (25 Hz control, 4 physics steps of 10 ms a control step; objects
   settled at reset; not yet published, so these changes before release kept the version).
 """
 
@@ -129,18 +141,18 @@ from transgrasp_env.errors import PlacementError, TransGraspError
 from transgrasp_env.objects import THESIS_OBJECTS
 from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.model import bare_pr2
-from transgrasp_env.pr2.names import HEAD_CAMERA, tool_frame
+from transgrasp_env.pr2.names import BASE_BODY, HEAD_CAMERA, tool_frame
 from transgrasp_env.scene import Scene, build_scene
 from transgrasp_env.sensors import KinectConfig, KinectSensor
 
-OVERVIEW_CAMERA = "overview"
-BASE_BODY = "base_footprint"
+RENDER_CAMERAS = ("overview", "grasp_view")  # the outside cameras of assets/pr2/scene.xml
 SCENE_DRAWS = 20  # scene seeds drawn at a reset before giving up on the scene options
 SETTLE_LIMIT = 1.0  # s of simulated time at most for the objects to come to rest at reset
 CONTROL_DT = 0.04  # s: 25 Hz, 4 physics steps of 10 ms
 OBS_MODES = ("rgbd", "state")
 REWARD_TYPES = ("sparse", "dense")
 SIDES = ("right", "left")  # pad forces per object: right arm's two pads, then the left's
+ARMS = (*SIDES, "auto")
 _OPTICAL_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # camera pose columns, MuJoCo -> optical
 
 
@@ -155,12 +167,16 @@ class PR2GlassGraspEnv(gym.Env):
 
     def __init__(self, objects: Sequence[str] = THESIS_OBJECTS, n_distractors: int = 3,
                  distractors: Sequence[str] | None = None,
-                 distance_range: tuple[float, float] = (0.45, 1.0), target: str = "nearest",
+                 distance_range: tuple[float, float] = (0.45, 1.0),
+                 object_ranges: Mapping[str, tuple[float, float]] | None = None,
+                 target: str = "nearest",
                  obs_mode: str = "rgbd", control_mode: str = "ee_delta",
                  reward_type: str = "sparse", width: int = 640, height: int = 480,
                  kinect_config: KinectConfig | Mapping[str, Any] | None = None,
                  render_mode: str | None = None, render_width: int = 640,
-                 render_height: int = 480, scene_cache_size: int = 4) -> None:
+                 render_height: int = 480, render_camera: str = "overview",
+                 scene_cache_size: int = 4, arm: str = "right",
+                 base_motion: bool = False) -> None:
         for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
                                      ("control_mode", control_mode, tuple(CONTROL_MODES)),
                                      ("reward_type", reward_type, REWARD_TYPES)):
@@ -186,23 +202,38 @@ class PR2GlassGraspEnv(gym.Env):
         self.scene_options = dict(objects=tuple(objects), n_distractors=int(n_distractors),
                                   distractors=None if distractors is None else tuple(distractors),
                                   distance_range=(float(distance_range[0]),
-                                                  float(distance_range[1])))
+                                                  float(distance_range[1])),
+                                  object_ranges=None if object_ranges is None else
+                                  {name: (float(r[0]), float(r[1]))
+                                   for name, r in object_ranges.items()})
         self.target_rule = target
         self.obs_mode, self.reward_type = obs_mode, reward_type
         self.width, self.height = int(width), int(height)
         self.kinect_config = kinect_config
         self.render_mode = render_mode
         self.render_width, self.render_height = int(render_width), int(render_height)
+        if render_camera not in RENDER_CAMERAS:
+            raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
+        self.render_camera = render_camera
         self.scene_cache_size = int(scene_cache_size)
         self.control_dt = CONTROL_DT
-        self.side = "right"
+        if arm not in ARMS:
+            raise ValueError(f"arm must be one of {ARMS}, got {arm!r}")
+        if not isinstance(base_motion, (bool, np.bool_)):
+            raise ValueError(f"base_motion must be True or False, got {base_motion!r}")
+        if base_motion and control_mode not in ("grasp_pose", "base_ee_delta"):
+            raise ValueError(f"base_motion=True needs control_mode 'grasp_pose' (the env drives "
+                             f"where a grasp needs it) or 'base_ee_delta', got {control_mode!r}")
+        self.arm, self.base_motion = arm, bool(base_motion)
         self.n_objects = len(self.scene_options["objects"]) + (
             len(self.scene_options["distractors"]) if distractors is not None else n_distractors)
 
         robot = bare_pr2()
         self.robot_nq, self.robot_nv = robot.nq, robot.nv
         self.robot_joint_names = tuple(robot.joint(j).name for j in range(robot.njnt))
-        self.controller: ControlMode = CONTROL_MODES[control_mode](self.side)
+        mode = CONTROL_MODES[control_mode]
+        self.controller: ControlMode = (mode(arm, self.base_motion) if control_mode == "grasp_pose"
+                                        else mode(arm))
         self.control_mode = control_mode
         self.max_opening = self.controller.max_opening
         self._K = camera_intrinsics(robot, HEAD_CAMERA, self.width, self.height)
@@ -232,6 +263,7 @@ class PR2GlassGraspEnv(gym.Env):
             "tool_pose": box((4, 4)),
             "camera_K": box((3, 3)),
             "camera_pose": box((4, 4)),
+            "base_pose": box((4, 4)),
         }
         if self.obs_mode == "rgbd":
             images = {
@@ -274,12 +306,13 @@ class PR2GlassGraspEnv(gym.Env):
             model = scene.model
             pads = [model.geom(name).id for side in SIDES for name in pad_geom_names(side)]
             self._pads = PadSqueeze(model, np.array(pads), scene.geom_object, len(scene.objects))
-            own = 2 * SIDES.index(self.side)
-            self._own_pads = np.arange(own, own + 2)
-            self._site = model.site(tool_frame(self.side)).id
+            self._sites = {side: model.site(tool_frame(side)).id for side in SIDES}
             self._base = model.body(BASE_BODY).id
             self._camera = model.camera(HEAD_CAMERA).id
-            self._site_and_camera = (np.array([self._site]), np.array([self._camera]))
+            robot = model.body_rootid[model.geom_bodyid] == self._base
+            # the table is fused into the world body: its geoms are the world's but the floor
+            table = (model.geom_bodyid == 0) & (model.geom_type != mujoco.mjtGeom.mjGEOM_PLANE)
+            self._robot_geom, self._table_geom = robot, table
             self._bodies = np.array([model.body(o.name).id for o in scene.objects])
             self._break_force = np.array([o.definition.break_force for o in scene.objects])
             self._names = tuple(o.name for o in scene.objects)
@@ -316,8 +349,21 @@ class PR2GlassGraspEnv(gym.Env):
     def target_name(self) -> str:
         return self._names[self._target]
 
+    @property
+    def side(self) -> str:
+        """The arm the env controls now ("auto": the one the last grasp used)."""
+        return self.controller.side
+
     def world_from_base(self) -> np.ndarray:
         return pose_matrix(self.data.xpos[self._base], self.data.xmat[self._base])
+
+    def robot_touches_table(self) -> bool:
+        data = self.data
+        if data.ncon == 0:
+            return False
+        g1, g2 = data.contact.geom1[:data.ncon], data.contact.geom2[:data.ncon]
+        return bool(np.any((self._robot_geom[g1] & self._table_geom[g2])
+                           | (self._robot_geom[g2] & self._table_geom[g1])))
 
     def physics_step(self) -> None:
         mujoco.mj_step(self.scene.model, self.data)
@@ -399,7 +445,7 @@ class PR2GlassGraspEnv(gym.Env):
         one batch (a dozen small numpy calls a step, not three dozen)."""
         data = self.data
         rotation = data.xmat[self._base].reshape(3, 3)  # world from base
-        site, camera = self._site_and_camera
+        site, camera = np.array([self._sites[self.side]]), np.array([self._camera])
         positions = np.concatenate((data.site_xpos[site], data.cam_xpos[camera],
                                     data.xpos[self._bodies]))
         matrices = np.concatenate((data.site_xmat[site], data.cam_xmat[camera],
@@ -421,6 +467,7 @@ class PR2GlassGraspEnv(gym.Env):
             "tool_pose": tool_pose,
             "camera_K": self._K.copy(),
             "camera_pose": camera_pose,
+            "base_pose": self.world_from_base(),
         }
         extra: dict[str, Any] = {}
         if self.obs_mode == "rgbd":
@@ -437,7 +484,8 @@ class PR2GlassGraspEnv(gym.Env):
             observation["object_poses"] = object_poses
             observation["target_pose"] = object_poses[self._target].copy()
 
-        pad_forces = self._forces[self._target, self._own_pads]
+        own = 2 * SIDES.index(self.side)
+        pad_forces = self._forces[self._target, own:own + 2].copy()
         lift = float(data.xpos[self._bodies[self._target], 2] - self.scene.table.height)
         broken = bool(self._broken.any())
         grasp = evaluate(lift, pad_forces, broken)
@@ -454,6 +502,7 @@ class PR2GlassGraspEnv(gym.Env):
             "lift_height": lift,
             "pad_forces": pad_forces,
             "scene_seed": self.scene.seed,
+            "base_pose": observation["base_pose"].copy(),
             **extra,
             **self.controller.extra_info,
         }
@@ -467,7 +516,8 @@ class PR2GlassGraspEnv(gym.Env):
         body = self._bodies[self._target]
         grasp_point = self.data.xpos[body] + self.data.xmat[body].reshape(3, 3)[:, 2] \
             * self._grasp_height
-        distance = float(np.linalg.norm(self.data.site_xpos[self._site] - grasp_point))
+        distance = float(np.linalg.norm(self.data.site_xpos[self._sites[self.side]]
+                                        - grasp_point))
         touch = float(np.all(info["pad_forces"] > HELD_FORCE))
         lift = min(max(info["lift_height"], 0.0) / LIFTED, 1.0)
         return (-distance + 0.5 * touch + 2.0 * touch * lift
@@ -488,7 +538,7 @@ class PR2GlassGraspEnv(gym.Env):
                                              self.render_width)
             if self.render_mode == "depth_array":
                 self._renderer.enable_depth_rendering()
-        self._renderer.update_scene(self.data, OVERVIEW_CAMERA)
+        self._renderer.update_scene(self.data, self.render_camera)
         return self._renderer.render()
 
     def _render_human(self) -> None:

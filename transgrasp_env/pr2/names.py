@@ -7,6 +7,7 @@ from typing import Literal
 Side = Literal["right", "left"]
 SIDE_PREFIX: dict[str, str] = {"right": "r", "left": "l"}
 
+BASE_BODY = "base_footprint"  # the base frame: on the floor under the base's centre
 BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
 TORSO_JOINT = "torso_lift_joint"
 HEAD_JOINTS = ("head_pan_joint", "head_tilt_joint")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -132,33 +132,47 @@ def _geom_tables(model: mujoco.MjModel, placed: list[PlacedObject]) -> tuple[tup
     return tuple(classes), owners
 
 
+def _checked_range(name: str, value: tuple[float, float]) -> tuple[float, float]:
+    near, far = value
+    if not 0 < near < far:
+        raise SceneError(f"{name} must be (near, far) with 0 < near < far, got {value}")
+    return float(near), float(far)
+
+
 def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
                 n_distractors: int = 3, distractors: Sequence[ObjectSource] | None = None,
                 distance_range: tuple[float, float] = (0.45, 1.0), table: Table = Table(),
-                attempts: int = 50) -> Scene:
+                attempts: int = 50, object_ranges: Mapping[str, tuple[float, float]] | None = None
+                ) -> Scene:
     """Builds and compiles a seeded scene; the same arguments give the same scene.
 
     `objects` are placed first, then `distractors` (or `n_distractors` drawn from the
     library's non-glass objects). Each stands upright at a horizontal distance within
-    `distance_range` (m) of the robot's centre, none overlapping, all inside the head
-    camera's view once the head is turned onto them. Table colour, grain and lighting
-    are drawn from the seed too.
+    `distance_range` (m) of the robot's centre — or within its own range in
+    `object_ranges` (by object name) — none overlapping, all inside the head camera's view
+    once the head is turned onto them. Table colour, grain and lighting are drawn from the
+    seed too.
     """
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise SceneError(f"seed must be a non-negative integer, got {seed!r}")
-    near, far = distance_range
-    if not 0 < near < far:
-        raise SceneError(f"distance_range must be (near, far) with 0 < near < far, got {distance_range}")
+    near, far = _checked_range("distance_range", distance_range)
     rng = np.random.default_rng(seed)
     chosen = [_definition(o) for o in objects]
     chosen += ([_definition(o) for o in distractors] if distractors is not None
                else _choose_distractors(n_distractors, rng))
     if not chosen:
         raise SceneError("a scene needs at least one object")
+    own = {name: _checked_range(f"object_ranges[{name!r}]", value)
+           for name, value in (object_ranges or {}).items()}
+    unknown = set(own) - {d.name for d in chosen}
+    if unknown:
+        raise SceneError(f"object_ranges names {sorted(unknown)}, which the scene does not hold: "
+                         f"{[d.name for d in chosen]}")
+    ranges = [own.get(d.name, (near, far)) for d in chosen]
     radii = [d.profile.max_radius for d in chosen]
     heights = [d.profile.height for d in chosen]
     for _ in range(attempts):
-        spots = sample_spots(radii, distance_range, table, rng)
+        spots = sample_spots(radii, ranges, table, rng)
         if spots is None:
             continue
         centre = np.array([*np.mean([s.xy for s in spots], axis=0),

@@ -28,12 +28,12 @@ class Spot:
         return float(np.hypot(*self.xy))
 
 
-def sample_spots(radii: list[float], distance_range: tuple[float, float], table: Table,
+def sample_spots(radii: list[float], ranges: list[tuple[float, float]], table: Table,
                  rng: np.random.Generator, tries_per_object: int = 200) -> list[Spot] | None:
-    """One spot per radius, or None when they did not all fit after the given tries."""
-    near, far = distance_range
+    """One spot per radius, its distance from the robot within the matching (near, far) of
+    `ranges`, or None when they did not all fit after the given tries."""
     spots: list[Spot] = []
-    for radius in radii:
+    for radius, (near, far) in zip(radii, ranges):
         for _ in range(tries_per_object):
             distance = math.sqrt(rng.uniform(near ** 2, far ** 2))  # uniform over the area
             bearing = rng.uniform(-MAX_BEARING, MAX_BEARING)

@@ -72,4 +72,5 @@ def add_table(spec: mujoco.MjSpec, table: Table, rng: np.random.Generator) -> No
             body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.025, 0.025, leg_height / 2],
                           pos=[sx * (half[0] - 0.05), sy * (half[1] - 0.05),
                                -table.thickness - leg_height / 2],
-                          material="table_leg", contype=0, conaffinity=0, group=2)
+                          material="table_leg", contype=WORLD_CONTYPE,
+                          conaffinity=WORLD_CONAFFINITY, group=2)  # a driving base bumps them

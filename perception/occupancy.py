@@ -1,0 +1,84 @@
+"""What stands on the table, as upright cylinders: for keeping a grasp clear of it.
+
+Everything on the table shows in a Kinect frame either as readings above the table plane
+(a white mug) or as no reading at all (glass, a black bottle, shiny steel). Each connected
+region of such pixels, over the table and outside the pixels handed in as already
+accounted for, becomes the cylinder that bounds it: its foot's front where the region's
+lowest pixel meets the table, as wide as the region, as tall as its top pixel reaches above
+the foot. Cylinders are in the camera frame, standing along the table's up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from perception.detection.table_plane import TablePlane
+
+SURFACE_HEIGHT = 0.02  # m: a reading this far above the table is on an object
+MIN_AREA_VGA = 80  # px at 640×480: smaller regions are noise
+OPENING = np.ones((3, 3), np.uint8)
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """An upright cylinder standing on the table, camera frame (m)."""
+
+    foot: np.ndarray = field(repr=False)  # (3,) centre of its bottom, on the table
+    radius: float
+    height: float
+
+
+def _on_table(u: float, v: float, plane: TablePlane, K: np.ndarray) -> np.ndarray | None:
+    """Where the ray through pixel (u, v) meets the table plane inside its hull, or None."""
+    if not plane.contains_pixel(u, v, K):
+        return None
+    ray = np.linalg.solve(K, np.array([u, v, 1.0]))
+    return (-plane.offset / float(plane.normal @ ray)) * ray
+
+
+def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
+                       accounted: np.ndarray | None = None) -> list[Cylinder]:
+    """Bounding cylinders of everything on the table in a frame (depth float32 m, NaN or 0 =
+    no reading) but the pixels `accounted` for (e.g. the glass already recognised)."""
+    K = np.asarray(K, dtype=float)
+    with np.errstate(invalid="ignore"):
+        holes = ~(depth > 0)
+        above = plane.height_map(depth, K) > SURFACE_HEIGHT
+    occupied = (holes | above).astype(np.uint8)
+    if accounted is not None:
+        occupied[accounted] = 0
+    occupied = cv2.morphologyEx(occupied, cv2.MORPH_OPEN, OPENING)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(occupied, connectivity=8)
+    min_area = MIN_AREA_VGA * depth.size / (640 * 480)
+    frame = plane.frame
+    cylinders = []
+    for label in range(1, count):
+        x, y, w, h, area = stats[label]
+        if area < min_area:
+            continue
+        rows, cols = np.nonzero(labels[y:y + h, x:x + w] == label)
+        bottom = rows.max()
+        front = _on_table(float(cols[rows >= bottom - 1].mean() + x), float(bottom + y), plane, K)
+        if front is None:  # not standing on the table (the floor, beyond the table's edge)
+            continue
+        radius = 0.5 * w * front[2] / K[0, 0]
+        away = front - (front @ frame.up) * frame.up  # from the camera, along the table
+        foot = front + radius * away / np.linalg.norm(away)
+        top_ray = np.linalg.solve(K, np.array([x + 0.5 * w, float(y), 1.0]))
+        # the top pixel's ray where it passes the cylinder's axis (closest approach)
+        t = _closest_on_ray(top_ray, foot, frame.up)
+        height = float((t * top_ray - foot) @ frame.up)
+        cylinders.append(Cylinder(foot=foot, radius=float(radius), height=max(height, 0.01)))
+    return cylinders
+
+
+def _closest_on_ray(ray: np.ndarray, point: np.ndarray, axis: np.ndarray) -> float:
+    """Ray parameter t of the ray's point (from the origin) nearest the line point + s·axis."""
+    w = -point
+    a, b, c = ray @ ray, ray @ axis, axis @ axis
+    d, e = ray @ w, axis @ w
+    denom = a * c - b * b
+    return float((b * e - c * d) / denom) if abs(denom) > 1e-12 else 0.0

@@ -1,0 +1,244 @@
+"""The perception-driven grasp policy: grasp what the head Kinect saw, nothing else.
+
+From one `rgbd` observation — colour, depth, K, the camera's pose and the joints — it finds
+the glass (`perception.detect` with the glass objects' models), recognises each and places
+it (`perception.estimate_poses`), picks the target, and plans a taught grasp of it whose
+corridor is clear of what it perceived: each recognised object as its model's cylinder,
+everything else on the table (holes, readings above it) as the cylinder that bounds it.
+The table it keeps clear of is the plane it fitted. It never reads `info`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from perception import ObjectEstimate, PoseModel, detect, estimate_poses
+from perception.detection import Detection, TablePlane
+from perception.occupancy import Cylinder, occupied_cylinders
+from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
+from transgrasp_env.control.grasp_planner import side_grasp_pose
+from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choice, plan_with_stands
+from transgrasp_env.envs import grasp_pose_action
+from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
+from transgrasp_env.scene import PlacedObject, Table
+
+TABLE_THICKNESS = 0.03  # m: the perceived top's thickness for the IK's clearance box
+TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inliers reach (the
+# Kinect loses a few readings along its edges); larger, and a plan made on it no longer
+# moves the arm as the env's execution on the real table does
+EXCLUSION_PX = 5  # px round a recognised object's silhouette that are its own
+REMEMBERED_MARGIN = 0.03  # m: an obstacle remembered this near the target is the target
+LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
+LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
+
+
+@dataclass(frozen=True)
+class PerceivedObject:
+    """A recognised glass object, in the world (the frame the base started in; odometry is
+    exact in simulation) and the robot's base frame at the time it was seen."""
+
+    model: str
+    world_from_object: np.ndarray = field(repr=False)
+    score: float
+    estimate: ObjectEstimate = field(repr=False)
+    base_from_object: np.ndarray = field(repr=False)
+
+    @property
+    def distance(self) -> float:
+        """Horizontal distance from the robot's base centre to the object's axis (m)."""
+        return float(np.hypot(*self.base_from_object[:2, 3]))
+
+
+@dataclass(frozen=True)
+class Perception:
+    """What the policy made of one frame."""
+
+    detection: Detection = field(repr=False)
+    objects: tuple[PerceivedObject, ...]
+    obstacles: tuple[Obstacle, ...]  # everything else on the table, world frame
+    table: Table | None  # world frame
+
+
+class PerceptionGraspPolicy:
+    """Maps an `rgbd` observation of `TransGrasp/PR2GlassGrasp-v0` (`control_mode=
+    "grasp_pose"`) to a `grasp_pose` action, or None when there is nothing it can grasp.
+
+    `target`: "nearest" recognised glass object, or a model name (the nearest object
+    recognised as it). `models`: the glass objects that may be on the table (names or
+    `PoseModel`s of library objects, whose taught grasps it uses). After each call
+    `last_perception` holds what it saw and `last_plan` the plan, or the `PlanFailure`
+    that says why there is none (`not_detected`, `unreachable`, `blocked`). `arm` and
+    `base_motion` as the env's: with `base_motion`, a target nothing reaches clear from here
+    is planned from a stand along the table; the env drives there and the next call, on
+    the new view, perceives again and grasps (`last_choice.stand`: where it asked to go).
+    """
+
+    def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
+                 method: str = "ours", arm: str = "right", base_motion: bool = False) -> None:
+        if not isinstance(target, str) or not target:
+            raise ValueError(f"target must be 'nearest' or a model name, got {target!r}")
+        self.models = tuple(m if isinstance(m, PoseModel) else glass_pose_models([m])[0]
+                            for m in models)
+        if target != "nearest" and target not in {m.name for m in self.models}:
+            raise ValueError(f"target {target!r} is not among the models "
+                             f"{[m.name for m in self.models]}")
+        arms_for(arm)
+        self.target, self.method, self.arm, self.base_motion = target, method, arm, base_motion
+        self.last_perception: Perception | None = None
+        self.last_target: PerceivedObject | None = None  # the object it chose to grasp
+        self.last_plan: GraspPlan | PlanFailure | None = None
+        self.last_choice: Choice | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forgets earlier views: call at each episode's start. With `base_motion` the policy
+        remembers, within an episode, the obstacles and table it saw from where it stood
+        before (the base pose is exact), as a robot that has walked round the table does."""
+        self._seen_obstacles: list[Obstacle] = []
+        self._seen_table: Table | None = None
+        self._looked = False
+        self.looking = False  # the last action drives closer to look, it grasps nothing
+
+    def __call__(self, observation: dict, info: object = None) -> np.ndarray | None:
+        del info  # what the robot sees is all it uses
+        perception = self.perceive(observation)
+        self.last_perception = perception
+        self.last_target = self.last_choice = None
+        self.looking = False
+        choice = self._plan(perception, observation)
+        if isinstance(choice, PlanFailure):
+            self.last_plan = choice
+            return None
+        self.last_plan, self.last_choice = choice.plan, choice
+        base_from_world = np.linalg.inv(np.asarray(observation["base_pose"], dtype=float))
+        return grasp_pose_action(base_from_world @ choice.plan.grasp_pose,
+                                 choice.plan.grasp.opening)
+
+    # ------------------------------------------------------------------ perceiving
+    def perceive(self, observation: dict) -> Perception:
+        """Recognised glass, obstacles and the table, in the world, from one frame."""
+        rgb = observation["rgb"]
+        depth = np.where(observation["depth"] > 0, observation["depth"], np.nan).astype(np.float32)
+        K = np.asarray(observation["camera_K"], dtype=float)
+        base_from_camera = np.asarray(observation["camera_pose"], dtype=float)
+        world_from_base = np.asarray(observation["base_pose"], dtype=float)
+        world_from_camera = world_from_base @ base_from_camera
+        detection = detect(rgb, depth, K, models=self.models)
+        estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,
+                                   detection=detection)
+        objects = tuple(PerceivedObject(e.model, world_from_camera @ e.camera_from_object,
+                                        e.score, e, base_from_camera @ e.camera_from_object)
+                        for e in estimates)
+        plane = detection.table
+        if plane is None:
+            return Perception(detection, objects, (), None)
+        accounted = np.zeros(depth.shape, bool)
+        for estimate in estimates:
+            accounted |= estimate.mask
+        accounted = _grown(accounted, EXCLUSION_PX)
+        clutter = occupied_cylinders(depth, K, plane, accounted)
+        obstacles = tuple(_to_world(c, world_from_camera) for c in clutter)
+        return Perception(detection, objects, obstacles, _table(plane, world_from_camera))
+
+    # ------------------------------------------------------------------ planning
+    def _look_closer(self, perception: Perception, observation: dict) -> Choice | None:
+        """Where the target was not found: a drive to the farthest thing on the table it
+        could not make out (a hole, a cluster of readings, another glass), from where the
+        head looks at it again. As a `grasp_pose` over it, out of reach from here, so that
+        the env drives there and turns the head onto it (it never grasps it)."""
+        base = np.asarray(observation["base_pose"], dtype=float)
+        spots = [(o.x, o.y, o.top) for o in perception.obstacles]
+        spots += [tuple(o.world_from_object[:3, 3]) for o in perception.objects]
+        far = [p for p in spots if np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]) > LOOK_BEYOND]
+        if not far:
+            return None
+        x, y, _ = max(far, key=lambda p: np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]))
+        point = np.array([x, y, perception.table.height + LOOK_HEIGHT])
+        pose = side_grasp_pose(point, float(np.arctan2(y - base[1, 3], x - base[0, 3])),
+                               np.radians(40))
+        grasp = Grasp(name="look", height=LOOK_HEIGHT, opening=0.08)
+        choice = executor_choice(perception.table, base, observation["joint_pos"], "look",
+                                 grasp, pose, self.arm, True)
+        if choice is None or choice.stand is None:
+            return None  # the env would grasp there, not drive
+        self._looked = self.looking = True
+        return choice
+
+    def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
+        candidates = [o for o in perception.objects
+                      if self.target == "nearest" or o.model == self.target]
+        if not candidates or perception.table is None:
+            found = ", ".join(o.model for o in perception.objects) or "no glass"
+            if self.base_motion and perception.table is not None and not self._looked:
+                look = self._look_closer(perception, observation)
+                if look is not None:
+                    return look
+            return PlanFailure(self.target, "not_detected", f"found {found}")
+        target = self.last_target = min(candidates, key=lambda o: o.distance)
+        definitions = {o.model: load_object(o.model) for o in perception.objects}
+        others = [_model_obstacle(o, definitions[o.model]) for o in perception.objects
+                  if o is not target] + list(perception.obstacles)
+        position = target.world_from_object[:2, 3]
+        table = perception.table
+        if self.base_motion:  # what earlier views showed, but the target itself
+            clear = definitions[target.model].profile.max_radius + REMEMBERED_MARGIN
+            remembered = [o for o in self._seen_obstacles
+                          if np.hypot(o.x - position[0], o.y - position[1]) > clear + o.radius]
+            self._seen_obstacles = others + remembered
+            others = self._seen_obstacles
+            table = self._seen_table = _union(self._seen_table, table)
+        others = sorted(others, key=lambda o: np.hypot(o.x - position[0], o.y - position[1]))
+        others = others[:MAX_OBSTACLES]  # the nearest ones are those a grasp can touch
+        placed = PlacedObject(name=target.model, kind=target.model,
+                              optical_class="glass", pose=target.world_from_object,
+                              distance=target.distance, definition=definitions[target.model])
+        return plan_with_stands(table, np.asarray(observation["base_pose"], float),
+                                observation["joint_pos"], placed, target.world_from_object,
+                                others, self.arm, self.base_motion)
+
+
+def _union(a: Table | None, b: Table) -> Table:
+    """The table box covering both views of it."""
+    if a is None:
+        return b
+    front = min(a.front, b.front)
+    return Table(height=(a.height + b.height) / 2, front=front,
+                 depth=max(a.front + a.depth, b.front + b.depth) - front,
+                 width=max(a.width, b.width), thickness=a.thickness)
+
+
+def _grown(mask: np.ndarray, pixels: int) -> np.ndarray:
+    size = 2 * pixels + 1
+    return cv2.dilate(mask.astype(np.uint8), np.ones((size, size), np.uint8)) > 0
+
+
+def _to_world(cylinder: Cylinder, world_from_camera: np.ndarray) -> Obstacle:
+    foot = world_from_camera[:3, :3] @ cylinder.foot + world_from_camera[:3, 3]
+    return Obstacle(float(foot[0]), float(foot[1]), cylinder.radius, float(foot[2] + cylinder.height))
+
+
+def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:
+    x, y, z = seen.world_from_object[:3, 3]
+    return Obstacle(float(x), float(y), definition.profile.max_radius,
+                    float(z + definition.profile.height))
+
+
+def _table(plane: TablePlane, world_from_camera: np.ndarray) -> Table | None:
+    """The table as the plane fitted to it shows it: its height, and the box round its
+    inlier hull grown by `TABLE_MARGIN` (symmetric about the axis the robot started on
+    before it, as `Table` is), in the world."""
+    hull = plane.hull.reshape(-1, 2).astype(float)
+    origin = -plane.offset * plane.normal  # the plane's point nearest the camera
+    points = origin + hull @ plane.basis
+    in_world = points @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
+    height = float(np.median(in_world[:, 2]))
+    front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, 0.2)
+    depth = float(in_world[:, 0].max()) + TABLE_MARGIN - front
+    width = 2.0 * (float(np.abs(in_world[:, 1]).max()) + TABLE_MARGIN)
+    if depth <= 0 or width <= 0 or height <= 0:
+        return None
+    return Table(height=height, front=front, depth=depth, width=width, thickness=TABLE_THICKNESS)

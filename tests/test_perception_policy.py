@@ -1,0 +1,107 @@
+"""Perception in the loop: the policy sees only the observation, the env executes a
+commanded grasp knowing only the table, and Table 6.2's experiment counts every placement."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import transgrasp_env
+from policies import PerceptionGraspPolicy
+from transgrasp_env import PR2_GLASS_GRASP_ID
+from transgrasp_env.control import GraspSequence
+
+
+class NoPeeking(dict):
+    """An info whose every access fails: a policy that claims to perceive must not read it."""
+
+    def __getitem__(self, key):
+        raise AssertionError(f"the policy read info[{key!r}]")
+
+    get = __getattr__ = __contains__ = __iter__ = __getitem__
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="rgbd", control_mode="grasp_pose")
+    yield env
+    env.close()
+
+
+def test_the_policy_grasps_from_the_observation_alone(env) -> None:
+    observation, info = env.reset(seed=1)
+    policy = PerceptionGraspPolicy()
+    action = policy(observation, NoPeeking())
+    assert action is not None and env.action_space.contains(action)
+    assert policy.last_target.model == info["target"]  # the nearest glass, as the env's
+    truth = info["object_poses"][info["target_index"]]
+    assert np.linalg.norm(policy.last_target.base_from_object[:3, 3] - truth[:3, 3]) < 0.01
+    assert abs(policy.last_perception.table.height - 0.75) < 0.01  # the fitted plane's
+    observation, reward, terminated, truncated, info = env.step(action)
+    assert info["is_success"] and not info["broken"], info["grasp"]
+
+
+def test_a_frame_without_glass_gives_no_action_and_says_why() -> None:
+    quiet = gym.make(PR2_GLASS_GRASP_ID, obs_mode="rgbd", control_mode="grasp_pose",
+                     objects=["white_mug"], n_distractors=0, width=320, height=240)
+    observation, _ = quiet.reset(seed=0)
+    policy = PerceptionGraspPolicy()
+    assert policy(observation) is None
+    assert policy.last_plan.reason == "not_detected" and policy.last_target is None
+    quiet.close()
+    with pytest.raises(ValueError, match="not among the models"):
+        PerceptionGraspPolicy(target="teapot")
+
+
+def test_a_commanded_grasp_is_executed_knowing_only_the_table() -> None:
+    """The env's grasp_pose execution plans the same motion wherever the other objects
+    stand: it does not read their true poses (collisions happen, and are reported)."""
+    scene = transgrasp_env.build_scene(301, n_distractors=1, distance_range=(0.5, 0.8))
+    target = scene.object("beaker_250ml")
+    pose = np.eye(4)
+    pose[:3, :3] = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    pose[:3, 3] = target.position + [0, 0, 0.05]
+    plans = []
+    for shift in (0.0, 0.05):
+        data = mujoco.MjData(scene.model)
+        scene.reset(data)
+        other = scene.model.joint(f"{scene.objects[0].name}_joint").qposadr[0]
+        data.qpos[other] += shift  # move a neighbour: the plan must not notice
+        mujoco.mj_forward(scene.model, data)
+        sequence = GraspSequence(scene, "beaker_250ml", grasp_pose=pose, opening=0.08)
+        sequence.update(data)
+        assert sequence.ik.obstacles == ()
+        plans.append(sequence.plan)
+    if hasattr(plans[0], "transit"):
+        assert all(np.array_equal(a, b) for a, b in zip(plans[0].transit, plans[1].transit))
+    else:
+        assert plans[0].reason == plans[1].reason
+
+
+def test_table_6_2_counts_every_placement_with_one_cause(tmp_path) -> None:
+    from transgrasp.experiments.grasp_eval import (CAUSES, GraspEvalConfig, placement,
+                                                   run_grasp_eval)
+
+    config = GraspEvalConfig(scenes=3, seed_start=0, poses="truth")
+    assert [placement(s, config) for s in range(3)] == [
+        ("beaker_250ml", "near"), ("graduated_cylinder_100ml", "near"),
+        ("test_tube_16x150", "near")]
+    assert placement(3, config)[1] == "middle" and placement(6, config)[1] == "far"
+    out = tmp_path / "grasp_truth.json"
+    summary = run_grasp_eval(config, out)
+    records = [json.loads(line) for line in out.with_suffix(".scenes.jsonl").read_text()
+               .splitlines()]
+    assert summary["placements"] == 3 == len(records)
+    near = summary["by_band"]["near"]
+    assert near["placements"] == 3 and near["range_m"] == [0.35, 0.5]
+    assert near["succeeded"] + sum(near["failures"].values()) == 3
+    assert set(near["failures"]) <= set(CAUSES)
+    for record in records:
+        assert 0.35 <= record["distance"] < 0.5
+        assert record["success"] or record["cause"] in CAUSES
+    assert (tmp_path / "grasp_by_distance.png").stat().st_size > 1000
+    assert "| near" in out.with_suffix(".md").read_text()

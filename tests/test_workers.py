@@ -1,0 +1,61 @@
+"""Experiments on workers: the same records on 1 or 2 local processes and on Ray, and a
+worker that dies loses only its own scene."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
+from transgrasp.experiments.workers import Workers, map_seeds
+
+TIMINGS = ("seconds", "ms_per_frame")
+
+
+def _without_timings(record):
+    if isinstance(record, dict):
+        return {k: _without_timings(v) for k, v in record.items() if k not in TIMINGS}
+    if isinstance(record, list):
+        return [_without_timings(v) for v in record]
+    return record
+
+
+def _records(out):
+    lines = out.with_suffix(".scenes.jsonl").read_text().splitlines()
+    return sorted((_without_timings(json.loads(line)) for line in lines),
+                  key=lambda r: r["seed"])
+
+
+def test_the_records_do_not_depend_on_the_workers(tmp_path) -> None:
+    config = DetectionEvalConfig(scenes=2, seed_start=5000, width=160, height=120,
+                                 methods=("thesis", "lysenkov"))
+    runs = {}
+    for name, workers in (("one", Workers()), ("two", Workers(processes=2)),
+                          ("ray", Workers(ray=""))):
+        out = tmp_path / name / "detection.json"
+        summary = run_detection_eval(config, out, workers=workers)
+        runs[name] = (_records(out), _without_timings(summary["methods"]))
+    assert runs["one"] == runs["two"] == runs["ray"]
+    assert runs["one"][1]["thesis"]["glass_in_view"] > 0
+
+
+def _dies_on_seed_2(seed: int) -> dict:
+    if seed == 2:
+        os._exit(3)  # a worker process killed mid-scene
+    return {"seed": seed}
+
+
+def test_a_dead_worker_loses_only_its_own_scene() -> None:
+    got = []
+    lost = map_seeds(_dies_on_seed_2, [1, 2, 3, 4], Workers(processes=2), got.append)
+    assert lost == [2]
+    assert sorted(r["seed"] for r in got) == [1, 3, 4]
+
+
+def test_worker_settings_are_checked() -> None:
+    with pytest.raises(ValueError, match="processes"):
+        Workers(processes=0)
+    with pytest.raises(ValueError, match="either"):
+        Workers(processes=2, ray="")

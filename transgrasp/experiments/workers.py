@@ -1,0 +1,150 @@
+"""Where an experiment's scenes run: in this process, on local worker processes, or on Ray.
+
+Every experiment is a function of one seed returning one JSON record, so the engines only
+differ in where that function runs: `Workers(processes=N)` starts N spawned processes (an
+EGL context must not cross a fork), `Workers(ray="")` runs Ray tasks on a local Ray
+instance, `Workers(ray="host:port")` on a cluster (`pip install 'transgrasp[ray]'`).
+Records come back to the calling process one at a time, in any order, and are handed to
+`on_record` as they arrive — the results log is written there, so a worker that dies
+loses only the scene it was on, which the next run redoes.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+
+@dataclass(frozen=True)
+class Workers:
+    """Local processes (`processes`), or Ray (`ray`: "" for a local instance, or an
+    address); the default runs everything in this process."""
+
+    processes: int = 1
+    ray: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.processes < 1:
+            raise ValueError(f"processes must be at least 1, got {self.processes}")
+        if self.ray is not None and self.processes != 1:
+            raise ValueError("give either processes or ray, not both")
+
+
+class WorkerError(RuntimeError):
+    """A scene raised in a worker: its traceback, as text."""
+
+
+def map_seeds(evaluate: Callable[[int], dict], seeds: Sequence[int], workers: Workers,
+              on_record: Callable[[dict], None]) -> list[int]:
+    """Evaluates every seed, calling `on_record(record)` here as each finishes; returns the
+    seeds lost to a worker that died (they are not recorded; rerun to redo them)."""
+    seeds = list(seeds)
+    if not seeds:
+        return []
+    if workers.ray is not None:
+        return _on_ray(evaluate, seeds, workers.ray, on_record)
+    if workers.processes == 1:
+        for seed in seeds:
+            on_record(evaluate(seed))
+        return []
+    return _on_processes(evaluate, seeds, workers.processes, on_record)
+
+
+def _serve(evaluate: Callable[[int], dict], connection: Connection) -> None:
+    """A worker: evaluates the seeds sent to it, one at a time, until it is sent None."""
+    import traceback
+
+    while (seed := connection.recv()) is not None:
+        try:
+            connection.send(("done", seed, evaluate(seed)))
+        except Exception:  # handed to the caller, which stops the run
+            connection.send(("error", seed, traceback.format_exc()))
+
+
+def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
+                  on_record: Callable[[dict], None]) -> list[int]:
+    """One pipe per worker and one seed in flight on each, so a worker's death (its pipe
+    closes) names exactly the scene it was on; a fresh worker takes its place."""
+    context = mp.get_context("spawn")  # an EGL context must not cross a fork
+    todo = list(reversed(seeds))
+    busy: dict[Connection, tuple[mp.process.BaseProcess, int]] = {}
+    lost: list[int] = []
+
+    def hand_out(connection: Connection, process: mp.process.BaseProcess) -> None:
+        seed = todo.pop()
+        connection.send(seed)
+        busy[connection] = (process, seed)
+
+    def start_worker() -> None:
+        here, there = context.Pipe()
+        process = context.Process(target=_serve, args=(evaluate, there), daemon=True)
+        process.start()
+        there.close()  # the worker holds the only other end: its death closes the pipe
+        hand_out(here, process)
+
+    try:
+        for _ in range(min(count, len(todo))):
+            start_worker()
+        while busy:
+            for connection in wait(list(busy)):
+                process, seed = busy.pop(connection)
+                try:
+                    kind, _, payload = connection.recv()
+                except EOFError:  # the worker died mid-scene
+                    process.join()
+                    connection.close()
+                    lost.append(seed)
+                    if todo:
+                        start_worker()
+                    continue
+                if kind == "error":
+                    busy[connection] = (process, seed)  # stopped in `finally`
+                    raise WorkerError(f"seed {seed} failed in a worker:\n{payload}")
+                on_record(payload)
+                if todo:
+                    hand_out(connection, process)
+                else:
+                    connection.send(None)
+                    process.join()
+                    connection.close()
+    finally:
+        for connection, (process, _) in busy.items():
+            process.terminate()
+            process.join(timeout=5)
+            connection.close()
+    return lost
+
+
+def _call(evaluate: Callable[[int], dict], seed: int) -> dict:
+    return evaluate(seed)
+
+
+def _on_ray(evaluate: Callable[[int], dict], seeds: list[int], address: str,
+            on_record: Callable[[dict], None]) -> list[int]:
+    try:
+        import ray
+    except ImportError as exc:
+        raise RuntimeError("--ray needs Ray: pip install 'transgrasp[ray]'") from exc
+    from ray.exceptions import RayTaskError
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        ray.init(address=address or None, include_dashboard=False, log_to_driver=False)
+    try:
+        task = ray.remote(_call)
+        futures = {task.remote(evaluate, seed): seed for seed in seeds}
+        lost = []
+        while futures:
+            done, _ = ray.wait(list(futures), num_returns=1)
+            seed = futures.pop(done[0])
+            try:
+                on_record(ray.get(done[0]))
+            except RayTaskError as error:
+                raise WorkerError(f"seed {seed} failed in a Ray task:\n{error}") from error
+            except ray.exceptions.RayError:  # the worker died (crash, lost node)
+                lost.append(seed)
+        return lost
+    finally:
+        if started_here:
+            ray.shutdown()
