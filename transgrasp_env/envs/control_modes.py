@@ -79,17 +79,19 @@ class ControlMode(ABC):
     def begin(self, sim: Simulation) -> None:
         """A new episode starts (possibly in a new scene)."""
         model = sim.scene.model
-        self.gripper = Gripper(model, self.side)
-        self.actuators = np.array([model.actuator(j.removesuffix("_joint")).id
-                                   for j in self.joints])
-        self.site = model.site(tool_frame(self.side)).id
-        self.substeps = max(1, round(sim.control_dt / model.opt.timestep))
+        if getattr(self, "_ids_of", None) != (model, self.side):  # a new model or arm
+            self._ids_of = (model, self.side)
+            self.gripper = Gripper(model, self.side)
+            self.actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                       for j in self.joints])
+            self.site = model.site(tool_frame(self.side)).id
+            self.substeps = max(1, round(sim.control_dt / model.opt.timestep))
+            self.base_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                            for j in BASE_JOINTS])
+            self.head_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
+                                            for j in HEAD_JOINTS])
+            self.base_body = model.body(BASE_BODY).id
         self.gripper.command(model, sim.data, self.max_opening)
-        self.base_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
-                                        for j in BASE_JOINTS])
-        self.head_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
-                                        for j in HEAD_JOINTS])
-        self.base_body = model.body(BASE_BODY).id
 
     @abstractmethod
     def apply(self, action: np.ndarray, sim: Simulation) -> None:
@@ -268,6 +270,7 @@ class GraspPose(ControlMode):
             self.actuators = np.array([model.actuator(j.removesuffix("_joint")).id
                                        for j in self.joints])
             self.site = model.site(tool_frame(side)).id
+            self._ids_of = (model, side)
 
     def _drive(self, path, look_point: np.ndarray, sim: Simulation) -> dict:
         """Drives the base along `path`, then turns the head onto `look_point`; counts the

@@ -9,10 +9,12 @@ has. The task: pick up the *target* glass object (by default the nearest one) wi
 right arm (or the left, or whichever reaches: `arm`). By default the base stands where it
 starts, as in the thesis; with `base_motion=True` it drives round the table.
 
-Each `reset` builds a new scene from the env's random stream (0.1–0.2 s to build;
-recent scenes are cached, so a repeated seed resets fast) and lets the placed objects
-settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts them to sleep: an episode starts with
-the scene at rest, as a robot finds it.
+Each `reset` draws a new scene from the env's random stream and writes it into one
+compiled model (a pool of bodies for every object the options can draw, those out of the
+scene parked under the floor): no recompiling, no new renderers, a few ms. The scene of a
+reset is `build_scene(info["scene_seed"], **options)`'s: the same objects where that
+places them. The placed objects then settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts
+them to sleep: an episode starts with the scene at rest, as a robot finds it.
 
 ## Action space
 
@@ -100,7 +102,7 @@ attempt does not end the episode; the next action tries again from where the arm
 | `render_mode` | None | `"rgb_array"` / `"depth_array"` (an outside camera, `render_camera`; depth in metres), `"human"` (`mujoco.viewer`; without a display it warns once and shows nothing) |
 | `render_width`, `render_height` | 640, 480 | size of rendered frames |
 | `render_camera` | `"overview"` | the scene camera `rgb_array` / `depth_array` render from (`"grasp_view"`: from the robot's front left, where the right gripper is seen reaching the glass) |
-| `scene_cache_size` | 4 | compiled scenes kept for reuse |
+| `reconfigure_every` | None | every K-th reset compiles a fresh scene pool (new model, new renderers); None: the one pool serves every reset |
 
 `reset(options=...)`: `scene_seed` (build that scene instead of drawing one; a seed whose
 objects cannot be placed raises `PlacementError`, a drawn one is drawn again), `target`
@@ -108,9 +110,10 @@ objects cannot be placed raises `PlacementError`, a drawn one is drawn again), `
 
 Seeding: `reset(seed=s)` seeds the env's `np_random`; the scene seed, the target draw
 and the sensor's noise all come from it, so equal seeds give bit-identical episodes.
-Renderers are created on first use and freed by `close()`. `gymnasium.make_vec` works in
-`"sync"` and `"async"` mode; for async pass `vector_kwargs={"context": "spawn"}` (an EGL
-context inherited through `fork` hangs).
+Renderers are created on first use, live across resets (up to a reconfiguring one) and
+are freed by `close()`. `gymnasium.make_vec` works in `"sync"` and `"async"` mode; for
+async pass `vector_kwargs={"context": "spawn"}` (an EGL context inherited through `fork`
+hangs).
 
 ## Version history
 
@@ -121,7 +124,6 @@ context inherited through `fork` hangs).
 from __future__ import annotations
 
 import os
-from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -143,6 +145,7 @@ from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.model import bare_pr2
 from transgrasp_env.pr2.names import BASE_BODY, HEAD_CAMERA, tool_frame
 from transgrasp_env.scene import Scene, build_scene
+from transgrasp_env.scene.pool import PoolError, ScenePool
 from transgrasp_env.sensors import KinectConfig, KinectSensor
 
 RENDER_CAMERAS = ("overview", "grasp_view")  # the outside cameras of assets/pr2/scene.xml
@@ -175,7 +178,7 @@ class PR2GlassGraspEnv(gym.Env):
                  kinect_config: KinectConfig | Mapping[str, Any] | None = None,
                  render_mode: str | None = None, render_width: int = 640,
                  render_height: int = 480, render_camera: str = "overview",
-                 scene_cache_size: int = 4, arm: str = "right",
+                 reconfigure_every: int | None = None, arm: str = "right",
                  base_motion: bool = False) -> None:
         for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
                                      ("control_mode", control_mode, tuple(CONTROL_MODES)),
@@ -186,8 +189,7 @@ class PR2GlassGraspEnv(gym.Env):
             raise ValueError(f"render_mode must be None or one of "
                              f"{self.metadata['render_modes']}, got {render_mode!r}")
         for name, value in (("width", width), ("height", height), ("render_width", render_width),
-                            ("render_height", render_height),
-                            ("scene_cache_size", scene_cache_size)):
+                            ("render_height", render_height)):
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         if not isinstance(target, str) or not target:
@@ -215,7 +217,12 @@ class PR2GlassGraspEnv(gym.Env):
         if render_camera not in RENDER_CAMERAS:
             raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
         self.render_camera = render_camera
-        self.scene_cache_size = int(scene_cache_size)
+        if reconfigure_every is not None and (not isinstance(reconfigure_every, (int, np.integer))
+                                              or isinstance(reconfigure_every, bool)
+                                              or reconfigure_every < 1):
+            raise ValueError(f"reconfigure_every must be None or a positive integer, got "
+                             f"{reconfigure_every!r}")
+        self.reconfigure_every = reconfigure_every
         self.control_dt = CONTROL_DT
         if arm not in ARMS:
             raise ValueError(f"arm must be one of {ARMS}, got {arm!r}")
@@ -242,7 +249,8 @@ class PR2GlassGraspEnv(gym.Env):
         self._action_low = self.action_space.low.astype(np.float64)
         self._action_high = self.action_space.high.astype(np.float64)
 
-        self._scenes: OrderedDict[int, tuple[Scene, np.ndarray]] = OrderedDict()
+        self._pool: ScenePool | None = None
+        self._resets = 0
         self.scene: Scene | None = None
         self.data: mujoco.MjData | None = None
         self._sensor: KinectSensor | None = None
@@ -289,23 +297,19 @@ class PR2GlassGraspEnv(gym.Env):
                              "distance_range")
 
     def _load_scene(self, scene_seed: int) -> None:
-        if scene_seed in self._scenes:
-            self._scenes.move_to_end(scene_seed)
-            scene, forcerange = self._scenes[scene_seed]
+        """Writes the scene of `scene_seed` into the pool's model; with options one pool
+        cannot stand, builds the scene on its own (`build_scene`)."""
+        if self._pool:
+            scene = self._pool.scene(scene_seed)
         else:
             scene = build_scene(scene_seed, **self.scene_options)
-            forcerange = scene.model.actuator_forcerange.copy()
-            self._scenes[scene_seed] = (scene, forcerange)
-            while len(self._scenes) > self.scene_cache_size:
-                self._scenes.popitem(last=False)
-        # the gripper's force limit is changed by squeezing: every episode starts from the default
-        scene.model.actuator_forcerange[:] = forcerange
-        if scene is not self.scene:
+        model = scene.model
+        if self.scene is None or model is not self.scene.model:
             self._free_renderers()
-            self.scene = scene
-            model = scene.model
+            self.data = None
+            self._forcerange = model.actuator_forcerange.copy()
             pads = [model.geom(name).id for side in SIDES for name in pad_geom_names(side)]
-            self._pads = PadSqueeze(model, np.array(pads), scene.geom_object, len(scene.objects))
+            self._pad_geoms = np.array(pads)
             self._sites = {side: model.site(tool_frame(side)).id for side in SIDES}
             self._base = model.body(BASE_BODY).id
             self._camera = model.camera(HEAD_CAMERA).id
@@ -313,12 +317,23 @@ class PR2GlassGraspEnv(gym.Env):
             # the table is fused into the world body: its geoms are the world's but the floor
             table = (model.geom_bodyid == 0) & (model.geom_type != mujoco.mjtGeom.mjGEOM_PLANE)
             self._robot_geom, self._table_geom = robot, table
-            self._bodies = np.array([model.body(o.name).id for o in scene.objects])
-            self._break_force = np.array([o.definition.break_force for o in scene.objects])
-            self._names = tuple(o.name for o in scene.objects)
-            self._kinds = tuple(o.kind for o in scene.objects)
-            self._classes = tuple(o.optical_class for o in scene.objects)
             self._substeps = max(1, round(CONTROL_DT / model.opt.timestep))
+        else:  # the same model, another scene: the renderers stay, told what changed
+            if self._sensor is not None:
+                self._sensor.set_scene(scene, self._pool.texture_id if self._pool else None)
+            if self._pool and self._renderer is not None:
+                self._renderer._gl_context.make_current()
+                mujoco.mjr_uploadTexture(model, self._renderer._mjr_context,
+                                         self._pool.texture_id)
+        # the gripper's force limit is changed by squeezing: every episode starts from the default
+        model.actuator_forcerange[:] = self._forcerange
+        self.scene = scene
+        self._pads = PadSqueeze(model, self._pad_geoms, scene.geom_object, len(scene.objects))
+        self._bodies = np.array([model.body(o.name).id for o in scene.objects])
+        self._break_force = np.array([o.definition.break_force for o in scene.objects])
+        self._names = tuple(o.name for o in scene.objects)
+        self._kinds = tuple(o.kind for o in scene.objects)
+        self._classes = tuple(o.optical_class for o in scene.objects)
 
     def _settle(self) -> None:
         """Steps the physics, robot holding its home pose, until every object sleeps."""
@@ -386,11 +401,19 @@ class PR2GlassGraspEnv(gym.Env):
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; known: scene_seed, "
                              f"target, record_frames")
+        due = self.reconfigure_every is not None and self._resets % self.reconfigure_every == 0
+        if self._pool is None or (due and self._pool is not False):
+            try:  # one compiled model for the scenes of every reset to come
+                self._pool = ScenePool(**self.scene_options)
+            except PoolError:
+                self._pool = False
         if options.get("scene_seed") is not None:
             self._load_scene(int(options["scene_seed"]))
         else:
             self._load_drawn_scene()
-        self.data = mujoco.MjData(self.scene.model)
+        self._resets += 1
+        if self.data is None:  # a new model: else the data is reset to the new scene below
+            self.data = mujoco.MjData(self.scene.model)
         self.scene.reset(self.data)
         self._settle()
         if self._viewer is not None:  # the viewer shows one MjData: reopen on the new one

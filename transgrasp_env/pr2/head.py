@@ -12,17 +12,18 @@ from transgrasp_env.pr2.names import HEAD_CAMERA
 
 
 def look_at(model: mujoco.MjModel, data: mujoco.MjData, target: np.ndarray,
-            iterations: int = 6) -> tuple[float, float]:
+            iterations: int = 6, scratch: mujoco.MjData | None = None) -> tuple[float, float]:
     """Head (pan, tilt) that puts `target` (world, m) at the head camera's image centre.
 
     `data` gives the rest of the robot's configuration and is left as it was. The camera
     sits off the pan and tilt axes, so the angles are refined a few times through the
     robot's own kinematics; each refinement shrinks the error by an order of magnitude.
+    `scratch` (an MjData of `model`, not `data`) saves allocating one.
     """
     target = np.asarray(target, dtype=float)
     if target.shape != (3,) or not np.all(np.isfinite(target)):
         raise ValueError(f"look-at target must be a finite 3-vector, got {target!r}")
-    scratch = mujoco.MjData(model)
+    scratch = mujoco.MjData(model) if scratch is None else scratch
     scratch.qpos[:] = data.qpos
     pan_adr = model.joint("head_pan_joint").qposadr[0]
     tilt_adr = model.joint("head_tilt_joint").qposadr[0]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 
 import mujoco
@@ -18,10 +19,10 @@ from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.head import look_at
 from transgrasp_env.pr2.model import bare_pr2, load_pr2_spec
 from transgrasp_env.pr2.names import HEAD_CAMERA, HOME_KEYFRAME
-from transgrasp_env.scene.lighting import add_lights
+from transgrasp_env.scene.lighting import Lamp, add_lamp, draw_lamps
 from transgrasp_env.scene.object_bodies import add_object_assets, add_object_body
 from transgrasp_env.scene.placement import Spot, sample_spots
-from transgrasp_env.scene.table import Table, add_table
+from transgrasp_env.scene.table import Table, TableLook, add_table
 
 DROP_HEIGHT = 0.001  # m: objects start this far above the top and settle onto it
 IMAGE_MARGIN = 8  # px: every object must lie this far inside the head camera's image
@@ -74,38 +75,48 @@ def _definition(source: ObjectSource) -> ObjectDefinition:
     return source if isinstance(source, ObjectDefinition) else load_object(source)
 
 
+@cache
+def _scratch() -> tuple[mujoco.MjData, mujoco.MjData]:
+    """Two MjData of the bare PR2 that the layout search reuses (this process's)."""
+    return mujoco.MjData(bare_pr2()), mujoco.MjData(bare_pr2())
+
+
 def _head_aim(centre: np.ndarray) -> tuple[np.ndarray, tuple[float, float]]:
     """Home qpos of the bare PR2 with the head turned onto `centre`, and the head angles."""
     model = bare_pr2()
-    data = mujoco.MjData(model)
+    data, scratch = _scratch()
     mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEYFRAME).id)
-    angles = look_at(model, data, centre)
+    angles = look_at(model, data, centre, scratch=scratch)
     data.qpos[model.joint("head_pan_joint").qposadr[0]] = angles[0]
     data.qpos[model.joint("head_tilt_joint").qposadr[0]] = angles[1]
     return data.qpos.copy(), angles
 
 
+_RIM = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+
+
 def _all_in_view(spots: list[Spot], heights: list[float], table: Table, robot_qpos: np.ndarray
                  ) -> bool:
+    """Whether every object's bottom and top rims project inside the head camera's image."""
     model = bare_pr2()
-    data = mujoco.MjData(model)
+    data, _ = _scratch()
     data.qpos[:] = robot_qpos
     mujoco.mj_kinematics(model, data)
     mujoco.mj_camlight(model, data)
     width, height = (int(v) for v in model.cam_resolution[model.camera(HEAD_CAMERA).id])
     K = camera_intrinsics(model, HEAD_CAMERA, width, height)
     pose = camera_pose_optical(model, data, HEAD_CAMERA)
-    angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    circle = np.stack([np.cos(_RIM), np.sin(_RIM)], axis=1)
+    points = []
     for spot, object_height in zip(spots, heights):
-        rim = np.stack([np.cos(angles), np.sin(angles)], axis=1) * spot.radius + spot.xy
-        points = np.concatenate([np.column_stack([rim, np.full(12, table.height + z)])
-                                 for z in (0.0, object_height)])
-        pixels, depth = project_points(points, K, pose)
-        if np.any(depth <= 0) or np.any(pixels < IMAGE_MARGIN) or \
-                np.any(pixels[:, 0] > width - IMAGE_MARGIN) or \
-                np.any(pixels[:, 1] > height - IMAGE_MARGIN):
-            return False
-    return True
+        rim = circle * spot.radius + spot.xy
+        points += [np.column_stack([rim, np.full(12, table.height + z)])
+                   for z in (0.0, object_height)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pixels, depth = project_points(np.concatenate(points), K, pose)
+    return not (np.any(depth <= 0) or np.any(pixels < IMAGE_MARGIN)
+                or np.any(pixels[:, 0] > width - IMAGE_MARGIN)
+                or np.any(pixels[:, 1] > height - IMAGE_MARGIN))
 
 
 def _choose_distractors(count: int, rng: np.random.Generator) -> list[ObjectDefinition]:
@@ -139,20 +150,57 @@ def _checked_range(name: str, value: tuple[float, float]) -> tuple[float, float]
     return float(near), float(far)
 
 
-def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
+@dataclass(frozen=True)
+class Layout:
+    """What a seed draws for a scene before anything is compiled: the objects (with their
+    names in the scene), where each stands, the head's aim, the table's look, the lamps."""
+
+    seed: int
+    definitions: tuple[ObjectDefinition, ...]
+    names: tuple[str, ...]
+    spots: tuple[Spot, ...]
+    robot_qpos: np.ndarray = field(repr=False)
+    look: TableLook = field(repr=False)
+    lamps: tuple[Lamp, ...] = field(repr=False)
+    table: Table = Table()
+
+    def placed(self) -> list[PlacedObject]:
+        out = []
+        for defn, name, spot in zip(self.definitions, self.names, self.spots):
+            position = np.array([*spot.xy, self.table.height + DROP_HEIGHT])
+            pose = pose_matrix(position, Rotation.from_euler("z", spot.yaw).as_matrix())
+            out.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
+                                    pose=pose, distance=spot.distance, definition=defn))
+        return out
+
+    def object_qpos(self) -> np.ndarray:
+        """The objects' free-joint qpos (position, then w-first quaternion), in order."""
+        out = []
+        for spot in self.spots:
+            quat_xyzw = Rotation.from_euler("z", spot.yaw).as_quat()
+            out += [*spot.xy, self.table.height + DROP_HEIGHT, quat_xyzw[3], *quat_xyzw[:3]]
+        return np.array(out)
+
+
+def instance_names(definitions: Sequence[ObjectDefinition]) -> tuple[str, ...]:
+    """Scene names: an object's kind, or kind_1, kind_2 … where a kind is there more than once."""
+    counts: dict[str, int] = {}
+    for defn in definitions:
+        counts[defn.name] = counts.get(defn.name, 0) + 1
+    seen: dict[str, int] = {}
+    names = []
+    for defn in definitions:
+        seen[defn.name] = seen.get(defn.name, 0) + 1
+        names.append(defn.name if counts[defn.name] == 1 else f"{defn.name}_{seen[defn.name]}")
+    return tuple(names)
+
+
+def draw_layout(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
                 n_distractors: int = 3, distractors: Sequence[ObjectSource] | None = None,
                 distance_range: tuple[float, float] = (0.45, 1.0), table: Table = Table(),
-                attempts: int = 50, object_ranges: Mapping[str, tuple[float, float]] | None = None
-                ) -> Scene:
-    """Builds and compiles a seeded scene; the same arguments give the same scene.
-
-    `objects` are placed first, then `distractors` (or `n_distractors` drawn from the
-    library's non-glass objects). Each stands upright at a horizontal distance within
-    `distance_range` (m) of the robot's centre — or within its own range in
-    `object_ranges` (by object name) — none overlapping, all inside the head camera's view
-    once the head is turned onto them. Table colour, grain and lighting are drawn from the
-    seed too.
-    """
+                attempts: int = 50,
+                object_ranges: Mapping[str, tuple[float, float]] | None = None) -> Layout:
+    """Everything `build_scene` draws from `seed` (its arguments), compiling nothing."""
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise SceneError(f"seed must be a non-negative integer, got {seed!r}")
     near, far = _checked_range("distance_range", distance_range)
@@ -185,30 +233,49 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
             f"could not place {len(chosen)} objects at {near}-{far} m from the robot, apart and "
             f"in the head camera's view, in {attempts} attempts: use fewer objects or a wider "
             "distance_range")
+    look = TableLook.draw(rng)
+    lamps = tuple(draw_lamps(table.centre, rng))
+    return Layout(seed=int(seed), definitions=tuple(chosen), names=instance_names(chosen),
+                  spots=tuple(spots), robot_qpos=robot_qpos, look=look, lamps=lamps,
+                  table=table)
 
+
+def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
+                n_distractors: int = 3, distractors: Sequence[ObjectSource] | None = None,
+                distance_range: tuple[float, float] = (0.45, 1.0), table: Table = Table(),
+                attempts: int = 50, object_ranges: Mapping[str, tuple[float, float]] | None = None
+                ) -> Scene:
+    """Builds and compiles a seeded scene; the same arguments give the same scene.
+
+    `objects` are placed first, then `distractors` (or `n_distractors` drawn from the
+    library's non-glass objects). Each stands upright at a horizontal distance within
+    `distance_range` (m) of the robot's centre — or within its own range in
+    `object_ranges` (by object name) — none overlapping, all inside the head camera's view
+    once the head is turned onto them. Table colour, grain and lighting are drawn from the
+    seed too.
+    """
+    layout = draw_layout(seed, objects, n_distractors, distractors, distance_range, table,
+                         attempts, object_ranges)
     spec = load_pr2_spec()
     spec.modelname = f"transgrasp scene {seed}"
-    add_table(spec, table, rng)
-    add_lights(spec, table.centre, rng)
-    counts: dict[str, int] = {}
-    placed: list[PlacedObject] = []
-    for defn in chosen:
-        if defn.name not in counts:
-            add_object_assets(spec, defn)
-        counts[defn.name] = counts.get(defn.name, 0) + 1
-    seen: dict[str, int] = {}
-    object_qpos = []
-    for defn, spot in zip(chosen, spots):
-        seen[defn.name] = seen.get(defn.name, 0) + 1
-        name = defn.name if counts[defn.name] == 1 else f"{defn.name}_{seen[defn.name]}"
-        position = np.array([*spot.xy, table.height + DROP_HEIGHT])
-        add_object_body(spec, defn, name, position, spot.yaw)
-        turn = Rotation.from_euler("z", spot.yaw)
-        pose = pose_matrix(position, turn.as_matrix())
-        quat_xyzw = turn.as_quat()
-        object_qpos += [*position, quat_xyzw[3], *quat_xyzw[:3]]
-        placed.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
-                                   pose=pose, distance=spot.distance, definition=defn))
+    add_table(spec, table, layout.look)
+    for index, lamp in enumerate(layout.lamps):
+        add_lamp(spec, index, lamp)
+    for defn in {d.name: d for d in layout.definitions}.values():
+        add_object_assets(spec, defn)
+    placed = layout.placed()
+    for defn, spot, obj in zip(layout.definitions, layout.spots, placed):
+        add_object_body(spec, defn, obj.name, obj.position, spot.yaw)
+    set_home(spec, layout.robot_qpos, layout.object_qpos())
+    model = spec.compile()
+    classes, owners = _geom_tables(model, placed)
+    assert set(classes) <= set(OPTICAL_CLASSES)
+    return Scene(model=model, seed=int(seed), objects=tuple(placed), table=table,
+                 geom_optical_class=classes, geom_object=owners)
+
+
+def set_home(spec: mujoco.MjSpec, robot_qpos: np.ndarray, object_qpos: np.ndarray) -> None:
+    """The `home` keyframe: the robot (head aimed) and the objects where they stand."""
     home = spec.key(HOME_KEYFRAME)
     home.qpos = np.concatenate([robot_qpos, object_qpos])
     ctrl = np.array(home.ctrl)
@@ -218,8 +285,3 @@ def build_scene(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
         ctrl[actuators.index(joint.removesuffix("_joint"))] = robot_qpos[
             bare.joint(joint).qposadr[0]]
     home.ctrl = ctrl
-    model = spec.compile()
-    classes, owners = _geom_tables(model, placed)
-    assert set(classes) <= set(OPTICAL_CLASSES)
-    return Scene(model=model, seed=int(seed), objects=tuple(placed), table=table,
-                 geom_optical_class=classes, geom_object=owners)

@@ -46,18 +46,47 @@ class Table:
                 and abs(y) <= self.width / 2 - margin)
 
 
-def add_table(spec: mujoco.MjSpec, table: Table, rng: np.random.Generator) -> None:
-    """Adds the table (top and legs) to `spec`, its colour and grain drawn from `rng`."""
-    colour = np.clip(TOP_COLOURS[rng.integers(len(TOP_COLOURS))] + rng.normal(0, 0.03, 3), 0, 1)
+@dataclass(frozen=True)
+class TableLook:
+    """A table top's look, as the seed draws it: colour, grain, gloss."""
+
+    colour: np.ndarray
+    grain: float  # share of texels marked (MuJoCo's random mark)
+    mark_shade: float  # the marks' colour as a share of the top's
+    specular: float
+    shininess: float
+
+    @staticmethod
+    def draw(rng: np.random.Generator) -> "TableLook":
+        colour = np.clip(TOP_COLOURS[rng.integers(len(TOP_COLOURS))] + rng.normal(0, 0.03, 3), 0, 1)
+        return TableLook(colour=colour, grain=float(rng.uniform(0.02, 0.2)),
+                         mark_shade=float(rng.uniform(0.8, 0.95)),
+                         specular=float(rng.uniform(0.05, 0.3)),
+                         shininess=float(rng.uniform(0.1, 0.5)))
+
+
+def add_top_texture(spec: mujoco.MjSpec, look: TableLook) -> None:
+    """The top's texture (MuJoCo's flat builtin with random marks) for `look`."""
     texture = spec.add_texture(name="table_top", type=mujoco.mjtTexture.mjTEXTURE_2D,
                                builtin=mujoco.mjtBuiltin.mjBUILTIN_FLAT,
-                               mark=mujoco.mjtMark.mjMARK_RANDOM,
-                               random=float(rng.uniform(0.02, 0.2)), width=256, height=256)
-    texture.rgb1 = colour
-    texture.markrgb = np.clip(colour * rng.uniform(0.8, 0.95), 0, 1)
-    top = spec.add_material(name="table_top", rgba=[1, 1, 1, 1],
-                            specular=float(rng.uniform(0.05, 0.3)),
-                            shininess=float(rng.uniform(0.1, 0.5)))
+                               mark=mujoco.mjtMark.mjMARK_RANDOM, random=look.grain,
+                               width=256, height=256)
+    texture.rgb1 = look.colour
+    texture.markrgb = np.clip(look.colour * look.mark_shade, 0, 1)
+
+
+def top_texture_pixels(look: TableLook) -> np.ndarray:
+    """The texels `add_top_texture` compiles to, for writing into a compiled model."""
+    spec = mujoco.MjSpec()
+    add_top_texture(spec, look)
+    return spec.compile().tex_data.copy()
+
+
+def add_table(spec: mujoco.MjSpec, table: Table, look: TableLook) -> None:
+    """Adds the table (top and legs) to `spec`, with the top's `look`."""
+    add_top_texture(spec, look)
+    top = spec.add_material(name="table_top", rgba=[1, 1, 1, 1], specular=look.specular,
+                            shininess=look.shininess)
     top.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "table_top"
     top.texrepeat = [3, 3]
     spec.add_material(name="table_leg", rgba=[0.3, 0.3, 0.32, 1])

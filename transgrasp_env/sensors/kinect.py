@@ -51,6 +51,9 @@ class KinectSensor:
         # of the latest capture: both renders with the ids read off (ground truth), and the
         # sensor model (depth model, colour image) after them
         self.last_timing = {"render_s": 0.0, "model_s": 0.0}
+        self._read_scene(scene)
+
+    def _read_scene(self, scene: Scene) -> None:
         codes = [OPTICAL_CLASSES.index(c) for c in scene.geom_optical_class]
         self._class_of_geom = np.array(codes + [NO_SURFACE], np.uint8)  # index −1: nothing
         self._object_of_geom = np.append(scene.geom_object, -1).astype(np.int16)
@@ -58,6 +61,17 @@ class KinectSensor:
         thin = [o.definition.profile.hollow and (o.definition.profile.wall or 1.0)
                 <= self.config.thin_wall for o in scene.objects]
         self._thin_object = np.array(thin + [False], bool)
+
+    def set_scene(self, scene: Scene, texture: int | None = None) -> None:
+        """Another scene written into the same model (a `ScenePool`'s): the renderer stays;
+        `texture`, if given, is re-uploaded to it (its texels changed)."""
+        if scene.model is not self.scene.model:
+            raise ValueError("set_scene takes a scene of the sensor's own model; make a new "
+                             "KinectSensor for another model")
+        self.scene = scene
+        self._read_scene(scene)
+        if texture is not None and self._renderer is not None:
+            self._renderer.upload_texture(texture)
 
     def capture(self, data: mujoco.MjData, rng: np.random.Generator) -> KinectFrame:
         """One frame of the scene as `data` has it (after mj_forward or mj_step)."""

@@ -83,6 +83,11 @@ class _Pass:
         self._c = np.float32(0.5 * (far + near) / (far - near) - 0.5)
         self._d = np.float32(far * near / (far - near))
 
+    def upload_texture(self, texture: int) -> None:
+        """Sends the model's texels of `texture` to this pass's context again."""
+        self._gl.make_current()
+        mujoco.mjr_uploadTexture(self._model, self._context, texture)
+
     def render(self, data: mujoco.MjData, skybox: bool = True,
                hidden_geoms: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The view of `data`, leaving out the model geoms flagged in `hidden_geoms`, decoded
@@ -236,6 +241,10 @@ class PassRenderer:
                               read_ids: Callable[[np.ndarray], Any] | None):
         depth, geom_ids = self._segmentation.render(data, True, hidden)
         return depth, geom_ids, None if read_ids is None else read_ids(geom_ids)
+
+    def upload_texture(self, texture: int) -> None:
+        """Re-uploads `texture` to the lit pass (the segmentation pass draws no textures)."""
+        self._threads[0].submit(self._lit.upload_texture, texture).result()
 
     def close(self) -> None:
         for thread, render_pass in zip(self._threads, (self._lit, self._segmentation)):
