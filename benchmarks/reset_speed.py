@@ -52,7 +52,8 @@ def compile_times(resets: int) -> list[float]:
     return times
 
 
-def steps_per_second(steps: int, with_resets: bool) -> float:
+def steps_per_second(steps: int) -> tuple[float, float]:
+    """(steps/s over the steps alone, steps/s with the resets counted), from one run."""
     env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", disable_env_checker=True)
     env.reset(seed=0)
     env.action_space.seed(0)
@@ -66,7 +67,7 @@ def steps_per_second(steps: int, with_resets: bool) -> float:
             env.reset()
     total = time.perf_counter() - start
     env.close()
-    return steps / (total if with_resets else timed)
+    return steps / timed, steps / total
 
 
 def memory_growth(resets: int) -> tuple[float, float]:
@@ -116,10 +117,9 @@ def main() -> None:
         print(f"| env reset, {obs_mode}{' 640x480 with its frame' if obs_mode == 'rgbd' else ''} "
               f"| {median:.1f} | {1e3 * np.percentile(times, 90):.1f} | <= {target} ms ({verdict}) |")
 
-    print("\n| state / ee_delta, random actions, 250-step episodes | steps/s |")
+    print("\n| state / ee_delta, random actions, 250-step episodes, one run | steps/s |")
     print("| --- | ---: |")
-    without = steps_per_second(args.steps, with_resets=False)
-    with_resets = steps_per_second(args.steps, with_resets=True)
+    without, with_resets = steps_per_second(args.steps)
     verdict = "met" if with_resets >= 0.9 * without else "MISSED"
     print(f"| steps only | {without:,.0f} |")
     print(f"| resets counted | {with_resets:,.0f} ({with_resets / without:.2f} x; target "

@@ -131,16 +131,17 @@ def place_obstacles(model: mujoco.MjModel, obstacles: tuple[Obstacle, ...], tabl
                        np.array([0.01, 0.01, 0.0]), np.array([0.01, 0.01, 0.01]))
 
 
-def world_geoms(model: mujoco.MjModel) -> np.ndarray:
-    """The ids of the table-top box and the obstacle cylinders."""
-    return np.array([model.geom(TABLE_GEOM).id,
-                     *(model.geom(obstacle_geom(i)).id for i in range(MAX_OBSTACLES))])
+def world_geoms(model: mujoco.MjModel, n_obstacles: int = MAX_OBSTACLES) -> list[int]:
+    """The ids of the table-top box and the first `n_obstacles` obstacle cylinders."""
+    return [model.geom(TABLE_GEOM).id, *(model.geom(obstacle_geom(i)).id
+                                         for i in range(n_obstacles))]
 
 
-def sync_world_geoms(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+def sync_world_geoms(model: mujoco.MjModel, data: mujoco.MjData,
+                     n_obstacles: int = MAX_OBSTACLES) -> None:
     """Writes the placed table and obstacles into `data`'s geom poses: MuJoCo's kinematics
     leave the world body's geoms where the data first found them."""
-    for geom in world_geoms(model):
+    for geom in world_geoms(model, n_obstacles):
         data.geom_xpos[geom] = model.geom_pos[geom]
         mujoco.mju_quat2Mat(data.geom_xmat[geom], model.geom_quat[geom])
 

@@ -104,12 +104,16 @@ class ArmIK:
         """The base stands at `base_pose` (world 4×4): the table and obstacles move in the
         arm model's (base) frame."""
         self.base_pose = np.array(base_pose, dtype=float)
-        self._base_from_world = np.linalg.inv(self.base_pose)
-        place_table(self.model, self.table, self._base_from_world)
-        place_obstacles(self.model, self.obstacles, self.table, OBSTACLE_PADDING,
-                        self._base_from_world)
-        if hasattr(self, "configuration"):  # moved after the IK's data was made
-            sync_world_geoms(self.model, self.configuration.data)
+        inverse = np.eye(4)  # of a rigid transform: transpose the rotation
+        inverse[:3, :3] = self.base_pose[:3, :3].T
+        inverse[:3, 3] = -inverse[:3, :3] @ self.base_pose[:3, 3]
+        self._base_from_world = inverse
+        place_table(self.model, self.table, inverse)
+        moved = hasattr(self, "configuration")  # after the IK's data was made
+        if self.obstacles or not moved:  # parked slots stay parked wherever the base is
+            place_obstacles(self.model, self.obstacles, self.table, OBSTACLE_PADDING, inverse)
+        if moved:
+            sync_world_geoms(self.model, self.configuration.data, len(self.obstacles))
 
     def _clearance_limits(self, n_obstacles: int) -> list[mink.CollisionAvoidanceLimit]:
         model = self.model
