@@ -42,6 +42,8 @@ def test_a_small_run_writes_json_and_markdown_and_resumes(tmp_path) -> None:
         assert result["recall"] == pytest.approx(result["glass_retrieved"] / result["glass_in_view"])
     assert first["methods"]["thesis"]["glass_in_view"] <= on_disk["methods"]["thesis"]["glass_in_view"]
     assert "| thesis method" in out.with_suffix(".md").read_text()
+    plot = out.with_suffix(".png")  # recall and precision by distance, beside the JSON
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and plot.stat().st_size > 10_000
 
 
 def test_bad_experiment_settings_are_refused() -> None:

@@ -242,15 +242,46 @@ def markdown_table(summary: dict) -> str:
             f"(seeds {summary['seeds'][0]}–{summary['seeds'][-1]}):\n\n" + "\n".join(lines) + "\n")
 
 
+def detection_plot(summary: dict, path: Path) -> None:
+    """Recall and precision of each method by distance band, beside the thesis's Table 6.1
+    figures for its method and for the baseline (over all its distances: flat lines)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bands = list(summary["by_distance"])
+    figure, axes = plt.subplots(1, 2, figsize=(9, 4.2), dpi=120, sharey=True)
+    for axis, measure in zip(axes, ("recall", "precision")):
+        for method in summary["methods"]:
+            values = [100 * summary["by_distance"][b][method][measure] for b in bands]
+            axis.plot(range(len(bands)), values, "o-", label=EVAL_METHODS[method].label)
+        for detector, style in (("thesis", "k--"), ("lysenkov", "k:")):
+            axis.plot([0, len(bands) - 1], [100 * THESIS_TABLE_6_1[detector][measure]] * 2, style,
+                      linewidth=1, label=f"Table 6.1, {detector}")
+        axis.set_xticks(range(len(bands)), bands)
+        axis.set_title(measure, fontsize=9)
+        axis.set_ylim(0, 100)
+        axis.grid(True, alpha=0.3)
+    axes[0].set_ylabel("%")
+    handles, labels = axes[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=2, fontsize=7)
+    figure.tight_layout(rect=(0, 0.2, 1, 1))
+    figure.savefig(path)
+    plt.close(figure)
+
+
 def run_detection_eval(config: DetectionEvalConfig, out: Path,
                        progress: Callable[[int], object] | None = None,
                        workers: Workers = Workers()) -> dict:
-    """Runs (or resumes) the experiment on `workers`; writes `out` (JSON) and `out` with .md
-    beside it."""
+    """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), `out` with .md and
+    the plot by distance (`out` with .png) beside it."""
     seeds = range(config.seed_start, config.seed_start + config.scenes)
     records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
                             is_complete=lambda r: set(config.methods) <= set(r["methods"]),
                             progress=progress, workers=workers)
     summary = summarise(records, config)
     write_results(out, summary, markdown_table(summary))
+    if summary["scenes"]:
+        detection_plot(summary, Path(out).with_suffix(".png"))
     return summary
