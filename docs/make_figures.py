@@ -1,23 +1,27 @@
 """Regenerates the README's pictures: one object of each optical class as the head Kinect
 sees it (colour | ideal depth | sensor depth, holes in red), both detection methods on one
-held-out scene of the Table 6.1 experiment, and a grasp seen from outside.
+held-out scene of the Table 6.1 experiment, a grasp seen from outside, and one scene of a
+`transgrasp dataset` set read back from its files.
 
 Run: python docs/make_figures.py
-(writes docs/kinect_<class>.png, docs/kinect_frame.png, docs/detection.png and
-docs/grasp.gif)
+(writes docs/kinect_<class>.png, docs/kinect_frame.png, docs/detection.png,
+docs/grasp.gif and docs/dataset.png)
 """
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import transgrasp_env  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
+import cv2
 import imageio.v3 as iio
 import mujoco
 import numpy as np
 
 from perception import detect, estimate_poses, overlay_picture, pose_picture
 from transgrasp_env import build_scene
+from transgrasp.dataset import DatasetConfig, write_dataset
 from transgrasp.experiments.detection_eval import DetectionEvalConfig, eval_frame, run_method
 from transgrasp_env.objects import glass_pose_models
 from transgrasp_env.sensors import KinectSensor
@@ -76,6 +80,37 @@ def pose_figure(path: Path, seed: int = 1002) -> None:
     print(f"wrote {path}")
 
 
+def _depth_colours(depth_units: np.ndarray, far_units: float = 30000) -> np.ndarray:
+    """A 16-bit depth image in colour, no reading (0) in red."""
+    grey = (255 * np.clip(1 - depth_units / far_units, 0, 1)).astype(np.uint8)
+    picture = np.repeat(grey[..., None], 3, axis=2)
+    picture[depth_units == 0] = (220, 40, 40)
+    return picture
+
+
+def dataset_picture(path: Path, seed: int = 42, views: int = 4) -> None:
+    """One scene of a data set, read back from its files: per view, the colour image with
+    each annotated object's visible mask tinted and its whole mask outlined | the Kinect's
+    depth | the ideal depth (no reading in red)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        write_dataset(DatasetConfig(scenes=1, views=views, seed_start=seed), Path(tmp))
+        scene = Path(tmp) / "train" / f"{seed:06d}"
+        rows = []
+        for image in range(views):
+            name = f"{image:06d}.png"
+            rgb = iio.imread(scene / "rgb" / name).copy()
+            for mask_path in sorted((scene / "mask").glob(f"{image:06d}_*.png")):
+                whole = iio.imread(mask_path)
+                visible = iio.imread(scene / "mask_visib" / mask_path.name) > 0
+                rgb[visible] = (0.6 * rgb[visible] + [0, 0.4 * 255, 0]).astype(np.uint8)
+                outline, _ = cv2.findContours(whole, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+                cv2.drawContours(rgb, outline, -1, (255, 255, 0), 1)
+            rows.append(np.hstack([rgb, _depth_colours(iio.imread(scene / "depth" / name)),
+                                   _depth_colours(iio.imread(scene / "depth_ideal" / name))]))
+    iio.imwrite(path, np.vstack(rows)[::2, ::2])
+    print(f"wrote {path}")
+
+
 def main() -> None:
     scene = build_scene(7, objects=["goblet_b"],
                         distractors=["black_mug", "steel_can", "white_mug"],
@@ -93,6 +128,7 @@ def main() -> None:
     detection_picture(DOCS / "detection.png")
     pose_figure(DOCS / "pose.png")
     grasp_video(DOCS / "grasp.gif")
+    dataset_picture(DOCS / "dataset.png")
 
 
 if __name__ == "__main__":

@@ -109,3 +109,16 @@ def test_options_a_pool_cannot_stand_fall_back_to_building_each_scene() -> None:
     reference = build_scene(info["scene_seed"], **env.unwrapped.scene_options)
     assert [o.name for o in env.unwrapped.scene.objects] == [o.name for o in reference.objects]
     env.close()
+
+
+def test_only_an_env_that_renders_writes_the_table_top_texels() -> None:
+    versions = {}
+    for obs_mode in ("state", "rgbd"):
+        env = gym.make("TransGrasp/PR2GlassGrasp-v0", obs_mode=obs_mode, width=64, height=48)
+        env.reset(seed=0)
+        pool = env.unwrapped._pool
+        first = pool.texture_version
+        env.reset(seed=1)
+        versions[obs_mode] = pool.texture_version - first
+        env.close()
+    assert versions == {"state": 0, "rgbd": 1}

@@ -9,22 +9,13 @@ import os
 import pytest
 
 from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
+from transgrasp.experiments.results_log import without_timings
 from transgrasp.experiments.workers import Workers, map_seeds
-
-TIMINGS = ("seconds", "ms_per_frame")
-
-
-def _without_timings(record):
-    if isinstance(record, dict):
-        return {k: _without_timings(v) for k, v in record.items() if k not in TIMINGS}
-    if isinstance(record, list):
-        return [_without_timings(v) for v in record]
-    return record
 
 
 def _records(out):
     lines = out.with_suffix(".scenes.jsonl").read_text().splitlines()
-    return sorted((_without_timings(json.loads(line)) for line in lines),
+    return sorted((without_timings(json.loads(line)) for line in lines),
                   key=lambda r: r["seed"])
 
 
@@ -36,7 +27,7 @@ def test_the_records_do_not_depend_on_the_workers(tmp_path) -> None:
                           ("ray", Workers(ray=""))):
         out = tmp_path / name / "detection.json"
         summary = run_detection_eval(config, out, workers=workers)
-        runs[name] = (_records(out), _without_timings(summary["methods"]))
+        runs[name] = (_records(out), without_timings(summary["methods"]))
     assert runs["one"] == runs["two"] == runs["ray"]
     assert runs["one"][1]["thesis"]["glass_in_view"] > 0
 

@@ -177,6 +177,26 @@ def _eval_grasp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _dataset(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp.dataset import DatasetConfig, kinect_config, write_dataset
+    from transgrasp.dataset.generate import check_settings
+
+    objects = {} if args.objects is None else {"objects": tuple(args.objects)}
+    config = DatasetConfig(scenes=args.scenes, views=args.views, seed_start=args.seed_start,
+                           width=args.width, height=args.height,
+                           kinect=kinect_config(args.kinect), n_distractors=args.distractors,
+                           **objects)
+    check_settings(config, args.out)
+    with tqdm(total=config.scenes * config.views, desc="dataset", unit="frame") as bar:
+        manifest = write_dataset(config, args.out, progress=lambda n: bar.update(n * config.views),
+                                 workers=_workers(args))
+    print(f"wrote {len(manifest['scene_ids'])} scenes, {manifest['images']} images in the BOP "
+          f"format to {args.out} (README.md there says what each folder holds; rerun to resume)")
+    return 0
+
+
 def _add_worker_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=1, metavar="N",
                         help="local worker processes (results are the same for any number)")
@@ -284,6 +304,25 @@ def build_parser() -> argparse.ArgumentParser:
                        help="results JSON (default runs/eval/grasp_<poses>[_base_motion].json)")
     _add_worker_arguments(grasp)
     grasp.set_defaults(run=_eval_grasp)
+
+    dataset = commands.add_parser(
+        "dataset", help="write a transparent-object RGB-D data set in the BOP format")
+    dataset.add_argument("--scenes", type=int, default=20)
+    dataset.add_argument("--views", type=int, default=4,
+                         help="images per scene: the start pose, then stands round the table")
+    dataset.add_argument("--seed-start", type=int, default=0)
+    dataset.add_argument("--out", type=Path, default=Path("runs/dataset"))
+    dataset.add_argument("--kinect", default="default", metavar="default|ideal|FILE.json",
+                         help="the sensor model's settings: the defaults, every effect off, or "
+                              "a JSON object of KinectConfig fields")
+    dataset.add_argument("--objects", nargs="+", default=None, metavar="NAME_OR_FILE",
+                         help="the objects of every scene (default: the thesis's five glasses)")
+    dataset.add_argument("--distractors", type=int, default=3,
+                         help="opaque objects drawn from the library per scene")
+    dataset.add_argument("--width", type=int, default=640)
+    dataset.add_argument("--height", type=int, default=480)
+    _add_worker_arguments(dataset)
+    dataset.set_defaults(run=_dataset)
     return parser
 
 

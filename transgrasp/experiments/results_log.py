@@ -30,12 +30,29 @@ class ResultsLog:
 
     def append(self, record: dict) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        text = self.path.read_text() if self.path.exists() else ""
+        torn = False
+        if self.path.exists() and self.path.stat().st_size:
+            with self.path.open("rb") as handle:
+                handle.seek(-1, 2)
+                torn = handle.read(1) != b"\n"
         with self.path.open("a") as handle:
-            if text and not text.endswith("\n"):
+            if torn:
                 handle.write("\n")  # drop into a fresh line after a torn write
             handle.write(json.dumps(record) + "\n")
             handle.flush()
+
+
+TIMINGS = ("seconds", "ms_per_frame", "wall_seconds")  # the fields that vary run to run
+
+
+def without_timings(value):
+    """`value` (a record or summary, nested dicts and lists) without its `TIMINGS` fields:
+    what must come out the same on any workers."""
+    if isinstance(value, dict):
+        return {k: without_timings(v) for k, v in value.items() if k not in TIMINGS}
+    if isinstance(value, list):
+        return [without_timings(v) for v in value]
+    return value
 
 
 def run_resumable(out: Path, seeds: Iterable[int], evaluate: Callable[[int], dict],

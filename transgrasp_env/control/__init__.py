@@ -2,7 +2,8 @@
 
 from transgrasp_env.control.arm_model import MAX_OBSTACLES, Obstacle
 from transgrasp_env.control.base_drive import BaseDrive
-from transgrasp_env.control.base_planner import Stand, drive_path, standing_poses
+from transgrasp_env.control.base_planner import (EDGES, Stand, along_limit, drive_path, stand_at,
+                                                 standing_poses)
 from transgrasp_env.control.grasp_planner import GraspPlan, PlanFailure, plan_grasp
 from transgrasp_env.control.grasp_sequence import GraspOutcome, GraspSequence, Stage, run_grasp
 from transgrasp_env.control.grasp_success import GraspEvaluation, evaluate
@@ -11,7 +12,7 @@ from transgrasp_env.control.ik import ArmIK, IKSolution
 from transgrasp_env.control.stand_choice import Choice, executor_choice, plan_with_stands
 from transgrasp_env.pr2.head import look_at
 
-__all__ = ["MAX_OBSTACLES", "ArmIK", "BaseDrive", "Choice", "GraspEvaluation", "GraspOutcome",
+__all__ = ["EDGES", "MAX_OBSTACLES", "ArmIK", "BaseDrive", "Choice", "GraspEvaluation", "GraspOutcome",
            "GraspPlan", "GraspSequence", "Gripper", "IKSolution", "Obstacle", "PlanFailure",
-           "Stage", "Stand", "drive_path", "evaluate", "executor_choice", "look_at",
-           "plan_grasp", "plan_with_stands", "run_grasp", "standing_poses"]
+           "Stage", "Stand", "along_limit", "drive_path", "evaluate", "executor_choice", "look_at",
+           "plan_grasp", "plan_with_stands", "run_grasp", "stand_at", "standing_poses"]

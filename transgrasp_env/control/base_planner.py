@@ -75,8 +75,8 @@ def standing_poses(table: Table, target_xy: np.ndarray) -> list[Stand]:
     target_xy = np.asarray(target_xy, dtype=float)[:2]
     stands = []
     for edge in EDGES:
-        origin, along, yaw, half_length = _edge_frame(table, edge, STAND_OFFSET)
-        limit = half_length - LEG_INSET - LEG_HALF - LEG_CLEARANCE - BASE_HALF_WIDTH
+        origin, along, yaw, _ = _edge_frame(table, edge, STAND_OFFSET)
+        limit = along_limit(table, edge)
         centre = float((target_xy - origin) @ along)
         for offset in ALONG_OFFSETS:
             s = centre + offset
@@ -86,6 +86,28 @@ def standing_poses(table: Table, target_xy: np.ndarray) -> list[Stand]:
             if REACH[0] <= np.linalg.norm(target_xy - xy) <= REACH[1]:
                 stands.append(Stand(float(xy[0]), float(xy[1]), float(yaw), edge))
     return stands
+
+
+def along_limit(table: Table, edge: str) -> float:
+    """How far (m) from the middle of `edge` a base standing before it may be, clear of the legs."""
+    half_length = _edge_frame(table, edge, STAND_OFFSET)[3]
+    return half_length - LEG_INSET - LEG_HALF - LEG_CLEARANCE - BASE_HALF_WIDTH
+
+
+def stand_at(table: Table, edge: str, along: float, offset: float = STAND_OFFSET) -> Stand:
+    """The base facing `edge` squarely, its centre `offset` out from it and `along` m from
+    the edge's middle (towards world +y on the front and back edges, +x on the sides;
+    within `along_limit`)."""
+    limit = along_limit(table, edge)
+    if abs(along) > limit + 1e-9:
+        raise ValueError(f"a base {along:+.2f} m along the {edge} edge would touch a leg "
+                         f"(at most ±{limit:.2f} m)")
+    if offset < STAND_OFFSET - 1e-9:
+        raise ValueError(f"a base closer than {STAND_OFFSET} m to an edge (got {offset}) "
+                         "would touch the table top")
+    origin, direction, yaw, _ = _edge_frame(table, edge, offset)
+    xy = origin + along * direction
+    return Stand(float(xy[0]), float(xy[1]), float(yaw), edge)
 
 
 def nearest_edge(table: Table, xy: np.ndarray) -> str:

@@ -8,6 +8,7 @@ grasp sequence, or, with base motion, first drives the base to where it can.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict
 from typing import Any, ClassVar, Protocol
@@ -147,22 +148,26 @@ class BaseEndEffectorDelta(EndEffectorDelta):
         self.target = np.linalg.inv(sim.world_from_base()) @ self.target  # base frame
 
     def apply(self, action: np.ndarray, sim: Simulation) -> None:
-        dt = sim.control_dt
-        wanted = np.asarray(action[:3], dtype=float) * [MAX_SPEED, MAX_SPEED, MAX_TURN_RATE]
-        limit = np.array([MAX_ACCELERATION, MAX_ACCELERATION, MAX_TURN_ACCELERATION]) * dt
-        self.base_velocity += np.clip(wanted - self.base_velocity, -limit, limit)
-        speed = np.hypot(*self.base_velocity[:2])
+        dt, velocity = sim.control_dt, self.base_velocity
+        # each velocity towards the commanded one within the acceleration limits (floats:
+        # a step does this once, and numpy's per-call cost would be most of it)
+        for axis, (top, change) in enumerate(((MAX_SPEED, MAX_ACCELERATION),
+                                              (MAX_SPEED, MAX_ACCELERATION),
+                                              (MAX_TURN_RATE, MAX_TURN_ACCELERATION))):
+            wanted = float(action[axis]) * top
+            velocity[axis] += min(max(wanted - velocity[axis], -change * dt), change * dt)
+        speed = math.hypot(velocity[0], velocity[1])
         if speed > MAX_SPEED:
-            self.base_velocity[:2] *= MAX_SPEED / speed
-        yaw = self.base_command[2]
-        c, s = np.cos(yaw), np.sin(yaw)
-        vx, vy, turn = self.base_velocity
-        self.base_command += np.array([c * vx - s * vy, s * vx + c * vy, turn]) * dt
+            velocity[:2] *= MAX_SPEED / speed
+        c, s = math.cos(self.base_command[2]), math.sin(self.base_command[2])
+        vx, vy, turn = velocity
+        self.base_command += (dt * (c * vx - s * vy), dt * (s * vx + c * vy), dt * turn)
         sim.data.ctrl[self.base_actuators] = self.base_command
         world_from_base = sim.world_from_base()
         self.ik.set_base_pose(world_from_base)
-        tool = np.linalg.inv(world_from_base) @ site_pose(sim.data, self.site)
-        advance_target(self.target, action[3:], tool[:3, 3], self.POSITION_STEP,
+        tool_in_base = (sim.data.site_xpos[self.site] - world_from_base[:3, 3]) @ \
+            world_from_base[:3, :3]
+        advance_target(self.target, action[3:], tool_in_base, self.POSITION_STEP,
                        self.ROTATION_STEP, self.TARGET_LEAD)
         self.q_command = self.ik.step(self.q_command, world_from_base @ self.target, True)
         sim.data.ctrl[self.actuators] = self.q_command

@@ -14,7 +14,9 @@ compiled model (a pool of bodies for every object the options can draw, those ou
 scene parked under the floor): no recompiling, no new renderers, a few ms. The scene of a
 reset is `build_scene(info["scene_seed"], **options)`'s: the same objects where that
 places them. The placed objects then settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts
-them to sleep: an episode starts with the scene at rest, as a robot finds it.
+them to sleep: an episode starts with the scene at rest, as a robot finds it. An env that
+renders nothing (`obs_mode="state"`, no `render_mode`) leaves the table top's texture as
+it was: render `env.unwrapped.scene.model` yourself only from an env that renders.
 
 ## Action space
 
@@ -213,6 +215,8 @@ class PR2GlassGraspEnv(gym.Env):
         self.width, self.height = int(width), int(height)
         self.kinect_config = kinect_config
         self.render_mode = render_mode
+        # whether anything renders the scene: else a reset leaves the table top's texels be
+        self._renders = obs_mode == "rgbd" or render_mode is not None
         self.render_width, self.render_height = int(render_width), int(render_height)
         if render_camera not in RENDER_CAMERAS:
             raise ValueError(f"render_camera must be one of {RENDER_CAMERAS}, got {render_camera!r}")
@@ -300,7 +304,7 @@ class PR2GlassGraspEnv(gym.Env):
         """Writes the scene of `scene_seed` into the pool's model; with options one pool
         cannot stand, builds the scene on its own (`build_scene`)."""
         if self._pool:
-            scene = self._pool.scene(scene_seed)
+            scene = self._pool.scene(scene_seed, texture=self._renders)
         else:
             scene = build_scene(scene_seed, **self.scene_options)
         model = scene.model
@@ -334,16 +338,6 @@ class PR2GlassGraspEnv(gym.Env):
         self._names = tuple(o.name for o in scene.objects)
         self._kinds = tuple(o.kind for o in scene.objects)
         self._classes = tuple(o.optical_class for o in scene.objects)
-
-    def _settle(self) -> None:
-        """Steps the physics, robot holding its home pose, until every object sleeps."""
-        model, data = self.scene.model, self.data
-        if not model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP:
-            return  # objects never sleep: nothing tells when they are at rest
-        for _ in range(round(SETTLE_LIMIT / model.opt.timestep)):
-            if not data.body_awake[self._bodies].any():
-                return
-            mujoco.mj_step(model, data)
 
     def _choose_target(self, rule: str) -> int:
         objects = self.scene.objects
@@ -415,7 +409,7 @@ class PR2GlassGraspEnv(gym.Env):
         if self.data is None:  # a new model: else the data is reset to the new scene below
             self.data = mujoco.MjData(self.scene.model)
         self.scene.reset(self.data)
-        self._settle()
+        self.scene.settle(self.data, SETTLE_LIMIT)
         if self._viewer is not None:  # the viewer shows one MjData: reopen on the new one
             self._viewer.close()
             self._viewer = None

@@ -17,10 +17,16 @@ def list_objects(optical_class: str | None = None) -> list[str]:
     """Sorted names of the shipped objects, optionally only those of one optical class."""
     if optical_class is not None and optical_class not in OPTICAL_CLASSES:
         raise ValueError(f"optical_class must be one of {', '.join(OPTICAL_CLASSES)} (got {optical_class!r})")
-    names = sorted(path.stem for path in objects_dir().glob("*.toml"))
+    names = _shipped_names()
     if optical_class is None:
-        return names
+        return list(names)
     return [name for name in names if _shipped(name).optical_class == optical_class]
+
+
+@cache
+def _shipped_names() -> tuple[str, ...]:
+    """The library's files, read once: a scene draw lists them at every reset."""
+    return tuple(sorted(path.stem for path in objects_dir().glob("*.toml")))
 
 
 def load_object(name_or_path: str | Path) -> ObjectDefinition:

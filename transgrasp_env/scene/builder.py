@@ -70,6 +70,17 @@ class Scene:
         mujoco.mj_resetDataKeyframe(self.model, data, self.model.key(HOME_KEYFRAME).id)
         mujoco.mj_forward(self.model, data)
 
+    def settle(self, data: mujoco.MjData, limit: float = 1.0) -> None:
+        """Steps the physics, the robot holding its pose, until every object sleeps (at
+        most `limit` s simulated; never, in a model whose objects cannot sleep)."""
+        if not self.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP:
+            return  # objects never sleep: nothing tells when they are at rest
+        bodies = np.array([self.model.body(o.name).id for o in self.objects])
+        for _ in range(round(limit / self.model.opt.timestep)):
+            if not data.body_awake[bodies].any():
+                return
+            mujoco.mj_step(self.model, data)
+
 
 def _definition(source: ObjectSource) -> ObjectDefinition:
     return source if isinstance(source, ObjectDefinition) else load_object(source)

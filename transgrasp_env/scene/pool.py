@@ -90,16 +90,18 @@ class ScenePool:
         return np.concatenate([[*self._parked(i), 1.0, 0.0, 0.0, 0.0]
                                for i in range(len(self._definitions))])
 
-    def scene(self, seed: int) -> Scene:
-        """Writes the scene of `seed` into the pool's model (start it with `reset(data)`)."""
+    def scene(self, seed: int, texture: bool = True) -> Scene:
+        """Writes the scene of `seed` into the pool's model (start it with `reset(data)`);
+        `texture=False` leaves the table top's texels as they were (for a model that is
+        never rendered: making them is a third of a scene's writing)."""
         layout = draw_layout(seed, **self.options)
-        self._write(layout)
+        self._write(layout, texture)
         placed = layout.placed()
         classes, owners = _geom_tables(self.model, placed)
         return Scene(model=self.model, seed=int(seed), objects=tuple(placed), table=self.table,
                      geom_optical_class=classes, geom_object=owners)
 
-    def _write(self, layout: Layout) -> None:
+    def _write(self, layout: Layout, texture: bool) -> None:
         model = self.model
         key_qpos = model.key_qpos[self._home]
         key_qpos[:self._robot_nq] = layout.robot_qpos
@@ -119,10 +121,11 @@ class ScenePool:
         for joint in ("head_pan_joint", "head_tilt_joint"):
             key_ctrl[model.actuator(joint.removesuffix("_joint")).id] = layout.robot_qpos[
                 bare_pr2().joint(joint).qposadr[0]]
-        start = model.tex_adr[self._texture]
-        texels = top_texture_pixels(layout.look)
-        model.tex_data[start:start + texels.size] = texels
-        self.texture_version += 1
+        if texture:
+            start = model.tex_adr[self._texture]
+            texels = top_texture_pixels(layout.look)
+            model.tex_data[start:start + texels.size] = texels
+            self.texture_version += 1
         model.mat_specular[self._top] = layout.look.specular
         model.mat_shininess[self._top] = layout.look.shininess
         write_lamps(model, list(layout.lamps))

@@ -56,12 +56,8 @@ class _Pass:
         self._model = model
         self._gl = gl_context.GLContext(width, height)
         self._gl.make_current()
-        samples = model.vis.quality.offsamples
-        model.vis.quality.offsamples = 0  # no multisampling: exact depth edges, 2.5x faster
-        try:
-            self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
-        finally:
-            model.vis.quality.offsamples = samples
+        # made with the model's multisampling off (`PassRenderer`): exact depth edges
+        self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._context)
         _filter_textures_isotropically(self._context)
         self._context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
@@ -185,10 +181,14 @@ class PassRenderer:
             _InlineExecutor() if windowed else
             ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"transgrasp-{name}-pass")
             for name in ("lit", "segmentation")]
-        # made one after the other: both briefly change the model's multisampling setting
-        self._lit, self._segmentation = (
-            thread.submit(_Pass, model, camera_id, width, height, segmentation).result()
-            for thread, segmentation in zip(self._threads, (False, True)))
+        samples = model.vis.quality.offsamples
+        model.vis.quality.offsamples = 0  # no multisampling: exact depth edges, 2.5x faster
+        try:  # both contexts at once, each on its pass's thread
+            made = [thread.submit(_Pass, model, camera_id, width, height, segmentation)
+                    for thread, segmentation in zip(self._threads, (False, True))]
+            self._lit, self._segmentation = (future.result() for future in made)
+        finally:
+            model.vis.quality.offsamples = samples
         self._camera_id = camera_id
         self._floor = _floor_half_extent(model)
         half_height = np.tan(np.deg2rad(model.cam_fovy[camera_id]) / 2)
