@@ -113,6 +113,20 @@ def test_a_grasp_inside_the_table_is_not_planned(ik) -> None:
     assert plan is not None and len(plan.approach) > 10
 
 
+def test_the_corridor_rises_with_the_approach_and_ends_at_the_fingertips() -> None:
+    from transgrasp_env.control.grasp_planner import corridor_conflicts
+
+    grasp = np.array([0.6, 0.0, 0.80])  # coming in along +x: the arm reaches back towards −x
+    short = Obstacle(0.45, 0.0, 0.035, 0.85)  # 5 cm above the grasp, 15 cm back along it
+    tall = Obstacle(0.45, 0.0, 0.035, 1.10)
+    assert corridor_conflicts(grasp, 0.0, 0.08, [short, tall]) == [0, 1]  # level: both
+    steep = np.radians(60)
+    assert corridor_conflicts(grasp, 0.0, 0.08, [short, tall], steep) == [1]  # passes over
+    beyond = Obstacle(0.72, 0.0, 0.035, 1.10)  # just past the fingertips, not in their way
+    beside = Obstacle(0.6, 0.11, 0.035, 1.10)  # against the open finger
+    assert corridor_conflicts(grasp, 0.0, 0.08, [beyond, beside]) == [1]
+
+
 def test_joint_velocity_limits_are_the_urdfs(ik) -> None:
     from transgrasp_env.pr2.derive import urdf_joint_velocities
 

@@ -247,7 +247,7 @@ def grasp_chart(summaries: dict[str, dict], path: Path) -> None:
     series = [(f"ours, {label}", [summaries[label]["by_band"][b]["success_rate"]
                                   for b in bands]) for label in sorted(summaries)]
     series.append(("thesis (Table 6.2)", [THESIS_TABLE_6_2[b] for b in bands]))
-    figure, axis = plt.subplots(figsize=(6, 3.4), dpi=120)
+    figure, axis = plt.subplots(figsize=(6, 3.4 + 0.2 * len(series)), dpi=120)
     width = 0.8 / len(series)
     for k, (label, values) in enumerate(series):
         positions = np.arange(len(bands)) + (k - (len(series) - 1) / 2) * width
@@ -256,7 +256,8 @@ def grasp_chart(summaries: dict[str, dict], path: Path) -> None:
                                         for b in bands])
     axis.set_ylabel("grasp success (%)")
     axis.set_ylim(0, 100)
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+                frameon=False)  # below the axes: the bars reach the top
     axis.grid(True, axis="y", alpha=0.3)
     figure.tight_layout()
     figure.savefig(path)

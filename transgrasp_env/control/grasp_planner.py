@@ -4,8 +4,9 @@ Every grasp is a side grasp (the objects are solids of revolution): the fingers 
 horizontally across the axis, so the free choices are the approach direction around the
 axis and how far the approach tilts down from horizontal. Candidates start level and
 straight from the arm's shoulder and fan out; the first whose corridor — fingers, wrist
-and forearm behind the grasp point — is clear of the other objects and whose pre-grasp,
-grasp and lift poses the IK reaches within tolerance is chosen.
+and forearm behind the grasp point, a strip that rises with a tilted approach and so
+passes over shorter neighbours — is clear of the other objects and whose pre-grasp, grasp
+and lift the IK reaches within tolerance, every configuration clear, is chosen.
 """
 
 from __future__ import annotations
@@ -89,20 +90,30 @@ def side_grasp_pose(position: np.ndarray, yaw: float, pitch: float = 0.0) -> np.
 
 
 def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
-                       others: list[Obstacle]) -> list[int]:
-    """Indices of `others` the open gripper and forearm would touch, coming in along `yaw`:
-    a strip as wide as the open fingers, from the fingertips back."""
-    back = -np.array([np.cos(yaw), np.sin(yaw)])
-    start = grasp_point[:2] - back * FINGERTIP_REACH
+                       others: list[Obstacle], pitch: float = 0.0) -> list[int]:
+    """Indices of `others` the open gripper and forearm would touch, coming in along `yaw`
+    tilted down by `pitch`: a rectangle as wide as the open fingers, from the fingertips
+    back along the approach, that an object's circle must not cut. The strip rises with the
+    approach, so it passes over an object wherever its underside is more than
+    `ARM_CLEARANCE_BELOW` above the object's top."""
+    approach = np.array([np.cos(yaw), np.sin(yaw)])
+    across = np.array([-approach[1], approach[0]])
+    tips = grasp_point[:2] + approach * FINGERTIP_REACH * np.cos(pitch)
     half_width = opening / 2 + FINGER_WIDTH
+    rise = np.sin(pitch)
     conflicts = []
     for i, other in enumerate(others):
-        if other.top < grasp_point[2] - ARM_CLEARANCE_BELOW:
-            continue
-        xy = np.array([other.x, other.y])
-        along = np.clip((xy - start) @ back, 0.0, CORRIDOR_LENGTH + FINGERTIP_REACH)
-        gap = np.linalg.norm(xy - (start + along * back))
-        if gap < other.radius + half_width:
+        headroom = other.top - (grasp_point[2] - ARM_CLEARANCE_BELOW)
+        if headroom < 0:
+            continue  # the whole strip passes over it
+        length = CORRIDOR_LENGTH + FINGERTIP_REACH  # along the approach, from the fingertips
+        if rise > 0:  # the strip is low enough to touch it only this far back
+            length = min(length, FINGERTIP_REACH + headroom / rise)
+        offset = np.array([other.x, other.y]) - tips
+        behind = -(offset @ approach)  # horizontal distance back from the fingertips
+        outside_along = max(0.0, -behind, behind - length * np.cos(pitch))
+        outside_across = max(0.0, abs(offset @ across) - half_width)
+        if np.hypot(outside_along, outside_across) < other.radius:
             conflicts.append(i)
     return conflicts
 
@@ -219,7 +230,7 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
     for grasp, pitch, offset in candidates:
         point = position + target_pose[:3, 2] * grasp.height
         yaw = float(facing + offset)
-        if corridor_conflicts(point, yaw, grasp.opening, others):
+        if corridor_conflicts(point, yaw, grasp.opening, others, float(pitch)):
             corridor_blocked += 1
             continue
         plan = executor_plan(executor, q_start, target.name, grasp,
