@@ -199,6 +199,15 @@ def test_a_seed_whose_objects_do_not_fit_is_skipped_and_logged(tmp_path: Path) -
     assert not any((tmp_path / "set" / "train").iterdir())
 
 
+def test_objects_one_scene_pool_cannot_hold_are_built_scene_by_scene(tmp_path: Path) -> None:
+    config = DatasetConfig(scenes=2, views=1, seed_start=340, width=160, height=120,
+                           objects=("goblet_a", "black_mug"), n_distractors=2)
+    manifest = write_dataset(config, tmp_path / "set")
+    assert manifest["scene_ids"] == [340, 341]
+    names = json.loads((tmp_path / "set" / "dataset.scenes.jsonl").read_text().splitlines()[0])
+    assert names["objects"][:2] == ["goblet_a", "black_mug"] and len(names["objects"]) == 4
+
+
 def test_kinect_settings_by_name_or_file(tmp_path: Path) -> None:
     assert kinect_config("ideal").ideal and not kinect_config("default").ideal
     good = tmp_path / "kinect.json"

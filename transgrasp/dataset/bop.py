@@ -80,8 +80,9 @@ def write_png(path: Path, image: np.ndarray) -> None:
         raise OSError(f"could not write {path}")
 
 
-def rotation_list(rotation: np.ndarray) -> list[float]:
-    return [float(v) for v in np.asarray(rotation).reshape(9)]
+def row_major(matrix: np.ndarray) -> list[float]:
+    """A 3×3 matrix (a rotation, or K) as BOP lists it: 9 numbers, row by row."""
+    return [float(v) for v in np.asarray(matrix).reshape(9)]
 
 
 def translation_mm(translation_m: np.ndarray) -> list[float]:

@@ -32,7 +32,7 @@ from transgrasp_env.objects import (THESIS_OBJECTS, ObjectDefinition, list_objec
                                     render_mesh)
 from transgrasp_env.pr2.model import bare_pr2
 from transgrasp_env.pr2.names import HEAD_CAMERA
-from transgrasp_env.scene import ScenePool, Table
+from transgrasp_env.scene import PoolError, ScenePool, Table, build_scene
 from transgrasp_env.sensors import KinectConfig, KinectSensor
 
 SPLIT = "train"
@@ -104,8 +104,12 @@ class _Writer:
 
     def __init__(self, config: DatasetConfig) -> None:
         self.config = config
-        self.pool = ScenePool(objects=config.objects, n_distractors=config.n_distractors)
-        self.data = mujoco.MjData(self.pool.model)
+        self.options = dict(objects=config.objects, n_distractors=config.n_distractors)
+        try:
+            self.pool: ScenePool | None = ScenePool(**self.options)
+        except PoolError:  # an object that may also be drawn as a distractor: build each scene
+            self.pool = None
+        self.data = mujoco.MjData(self.pool.model) if self.pool else None
         self.sensor: KinectSensor | None = None
         self.ids = {d.name: i for i, d in object_models(config).items()}
         self.meshes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -119,13 +123,15 @@ class _Writer:
     def write_scene(self, seed: int, split_dir: Path) -> dict:
         config, start = self.config, time.perf_counter()
         try:
-            scene = self.pool.scene(seed)
+            scene = self.pool.scene(seed) if self.pool else build_scene(seed, **self.options)
         except PlacementError as error:  # about 1 seed in 300 with the defaults
             return {"seed": seed, "skipped": str(error)}
-        if self.sensor is None:
-            self.sensor = KinectSensor(scene, config.width, config.height, config.kinect)
-        else:
+        if self.sensor is not None and self.pool:
             self.sensor.set_scene(scene, texture=self.pool.texture_id)
+        else:  # the first scene, or each scene's own model
+            self.close()
+            self.sensor = KinectSensor(scene, config.width, config.height, config.kinect)
+            self.data = mujoco.MjData(scene.model) if not self.pool else self.data
         data = self.data
         scene.reset(data)
         scene.settle(data, SETTLE_LIMIT)
@@ -161,8 +167,8 @@ class _Writer:
         bop.write_png(folder / "depth" / f"{name}.png", depth)
         bop.write_png(folder / "depth_ideal" / f"{name}.png",
                       bop.depth_png(frame.ground_truth.ideal_depth))
-        camera = {"cam_K": bop.rotation_list(K), "depth_scale": bop.DEPTH_SCALE,
-                  "cam_R_w2c": bop.rotation_list(camera_from_world[:3, :3]),
+        camera = {"cam_K": bop.row_major(K), "depth_scale": bop.DEPTH_SCALE,
+                  "cam_R_w2c": bop.row_major(camera_from_world[:3, :3]),
                   "cam_t_w2c": bop.translation_mm(camera_from_world[:3, 3])}
         gt, info = [], []
         visible_owner = frame.ground_truth.object_ids
@@ -176,13 +182,15 @@ class _Writer:
             owned = visible_owner == index
             mask = trim_to_render(mask, owned, frame.ground_truth.ideal_depth,
                                   float(in_camera[:, 2].min()))
+            if not mask.any():
+                continue  # it only grazed the image's pixels
             visible = mask & owned
             k = len(gt)
             bop.write_png(folder / "mask" / f"{name}_{k:06d}.png", mask.astype(np.uint8) * 255)
             bop.write_png(folder / "mask_visib" / f"{name}_{k:06d}.png",
                           visible.astype(np.uint8) * 255)
             gt.append({"obj_id": self.ids[placed.kind],
-                       "cam_R_m2c": bop.rotation_list(camera_from_object[:3, :3]),
+                       "cam_R_m2c": bop.row_major(camera_from_object[:3, :3]),
                        "cam_t_m2c": bop.translation_mm(camera_from_object[:3, 3])})
             count_all, count_visib = int(mask.sum()), int(visible.sum())
             info.append({"bbox_obj": bbox(mask), "bbox_visib": bbox(visible),
@@ -194,6 +202,7 @@ class _Writer:
     def close(self) -> None:
         if self.sensor is not None:
             self.sensor.close()
+            self.sensor = None
 
 
 _WRITERS: dict[DatasetConfig, _Writer] = {}  # this process's, one per configuration
@@ -220,8 +229,13 @@ def write_dataset(config: DatasetConfig, out: Path, progress=None,
     bop.write_json(out / "camera.json", bop.camera_json(K, config.width, config.height))
     _write_manifest(out, config, models)  # the settings first: a rerun is checked against them
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    run_resumable(out / "dataset.json", seeds, partial(write_scene, config=config, out=out),
-                  progress=progress, workers=workers)
+    try:
+        run_resumable(out / "dataset.json", seeds, partial(write_scene, config=config, out=out),
+                      progress=progress, workers=workers)
+    finally:  # this process's writer (one worker, in-process) frees its renderer
+        writer = _WRITERS.pop(config, None)
+        if writer is not None:
+            writer.close()
     return _write_manifest(out, config, models)
 
 
