@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 MUJOCO_TO_OPTICAL = np.diag([1.0, -1.0, -1.0])
-_OPTICAL_AXIS_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # R @ MUJOCO_TO_OPTICAL, per column
+OPTICAL_AXIS_SIGNS = np.diag(MUJOCO_TO_OPTICAL).copy()  # R @ MUJOCO_TO_OPTICAL, per column
 
 
 def _camera_id(model: mujoco.MjModel, camera: str | int) -> int:
@@ -55,7 +55,7 @@ def camera_pose_optical(model: mujoco.MjModel, data: mujoco.MjData, camera: str 
     """World-from-camera 4×4 pose of `camera` in the optical convention (x right, y down, z ahead)."""
     cam = _camera_id(model, camera)
     pose = np.eye(4)
-    pose[:3, :3] = data.cam_xmat[cam].reshape(3, 3) * _OPTICAL_AXIS_SIGNS
+    pose[:3, :3] = data.cam_xmat[cam].reshape(3, 3) * OPTICAL_AXIS_SIGNS
     pose[:3, 3] = data.cam_xpos[cam]
     return pose
 

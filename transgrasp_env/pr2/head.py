@@ -3,12 +3,34 @@
 from __future__ import annotations
 
 import math
+import weakref
 
 import mujoco
 import numpy as np
 
-from transgrasp_env.camera import camera_pose_optical
+from transgrasp_env.camera import OPTICAL_AXIS_SIGNS
 from transgrasp_env.pr2.names import HEAD_CAMERA
+
+
+class _HeadJoints:
+    """The head's qpos addresses, joint ranges and camera id in one model, looked up once."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        pan, tilt = model.joint("head_pan_joint"), model.joint("head_tilt_joint")
+        self.pan_adr, self.tilt_adr = int(pan.qposadr[0]), int(tilt.qposadr[0])
+        self.pan_range = (float(pan.range[0]), float(pan.range[1]))
+        self.tilt_range = (float(tilt.range[0]), float(tilt.range[1]))
+        self.camera = model.camera(HEAD_CAMERA).id
+
+
+_HEADS: weakref.WeakKeyDictionary[mujoco.MjModel, _HeadJoints] = weakref.WeakKeyDictionary()
+
+
+def _head_joints(model: mujoco.MjModel) -> _HeadJoints:
+    head = _HEADS.get(model)
+    if head is None:
+        head = _HEADS[model] = _HeadJoints(model)
+    return head
 
 
 def look_at(model: mujoco.MjModel, data: mujoco.MjData, target: np.ndarray,
@@ -25,16 +47,16 @@ def look_at(model: mujoco.MjModel, data: mujoco.MjData, target: np.ndarray,
         raise ValueError(f"look-at target must be a finite 3-vector, got {target!r}")
     scratch = mujoco.MjData(model) if scratch is None else scratch
     scratch.qpos[:] = data.qpos
-    pan_adr = model.joint("head_pan_joint").qposadr[0]
-    tilt_adr = model.joint("head_tilt_joint").qposadr[0]
-    pan_range = model.joint("head_pan_joint").range
-    tilt_range = model.joint("head_tilt_joint").range
+    head = _head_joints(model)
+    qpos = scratch.qpos
+    position, axes = scratch.cam_xpos[head.camera], scratch.cam_xmat[head.camera].reshape(3, 3)
     for _ in range(iterations):
         mujoco.mj_kinematics(model, scratch)
         mujoco.mj_camlight(model, scratch)
-        pose = camera_pose_optical(model, scratch, HEAD_CAMERA)
-        x, y, z = pose[:3, :3].T @ (target - pose[:3, 3])
-        scratch.qpos[pan_adr] = np.clip(scratch.qpos[pan_adr] - math.atan2(x, z), *pan_range)
-        scratch.qpos[tilt_adr] = np.clip(scratch.qpos[tilt_adr] + math.atan2(y, math.hypot(x, z)),
-                                         *tilt_range)
-    return float(scratch.qpos[pan_adr]), float(scratch.qpos[tilt_adr])
+        # the target in the optical frame (x right, y down, z ahead): MuJoCo's y and z flipped
+        x, y, z = (axes * OPTICAL_AXIS_SIGNS).T @ (target - position)
+        qpos[head.pan_adr] = min(max(qpos[head.pan_adr] - math.atan2(x, z), head.pan_range[0]),
+                                 head.pan_range[1])
+        qpos[head.tilt_adr] = min(max(qpos[head.tilt_adr] + math.atan2(y, math.hypot(x, z)),
+                                      head.tilt_range[0]), head.tilt_range[1])
+    return float(qpos[head.pan_adr]), float(qpos[head.tilt_adr])

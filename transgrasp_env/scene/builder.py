@@ -9,7 +9,6 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
 from transgrasp_env.errors import PlacementError, SceneError
@@ -86,45 +85,64 @@ def _definition(source: ObjectSource) -> ObjectDefinition:
     return source if isinstance(source, ObjectDefinition) else load_object(source)
 
 
+@dataclass(frozen=True)
+class _LayoutView:
+    """What the layout search needs of the bare PR2's head camera, looked up once a process:
+    two MjData to reuse, the home keyframe, the camera and its intrinsics."""
+
+    data: mujoco.MjData
+    scratch: mujoco.MjData
+    home: int
+    camera: int
+    size: tuple[int, int]
+    K: np.ndarray
+    head_adr: tuple[int, int]  # pan, tilt qpos addresses
+
+
 @cache
-def _scratch() -> tuple[mujoco.MjData, mujoco.MjData]:
-    """Two MjData of the bare PR2 that the layout search reuses (this process's)."""
-    return mujoco.MjData(bare_pr2()), mujoco.MjData(bare_pr2())
+def _layout_view() -> _LayoutView:
+    model = bare_pr2()
+    camera = model.camera(HEAD_CAMERA).id
+    width, height = (int(v) for v in model.cam_resolution[camera])
+    head_adr = (int(model.joint("head_pan_joint").qposadr[0]),
+                int(model.joint("head_tilt_joint").qposadr[0]))
+    return _LayoutView(mujoco.MjData(model), mujoco.MjData(model), model.key(HOME_KEYFRAME).id,
+                       camera, (width, height), camera_intrinsics(model, camera, width, height),
+                       head_adr)
 
 
 def _head_aim(centre: np.ndarray) -> tuple[np.ndarray, tuple[float, float]]:
     """Home qpos of the bare PR2 with the head turned onto `centre`, and the head angles."""
-    model = bare_pr2()
-    data, scratch = _scratch()
-    mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEYFRAME).id)
-    angles = look_at(model, data, centre, scratch=scratch)
-    data.qpos[model.joint("head_pan_joint").qposadr[0]] = angles[0]
-    data.qpos[model.joint("head_tilt_joint").qposadr[0]] = angles[1]
+    model, view = bare_pr2(), _layout_view()
+    data = view.data
+    mujoco.mj_resetDataKeyframe(model, data, view.home)
+    angles = look_at(model, data, centre, scratch=view.scratch)
+    data.qpos[list(view.head_adr)] = angles
     return data.qpos.copy(), angles
 
 
-_RIM = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+_RIM = np.stack([np.cos(np.linspace(0, 2 * np.pi, 12, endpoint=False)),
+                 np.sin(np.linspace(0, 2 * np.pi, 12, endpoint=False))], axis=1)
 
 
 def _all_in_view(spots: list[Spot], heights: list[float], table: Table, robot_qpos: np.ndarray
                  ) -> bool:
     """Whether every object's bottom and top rims project inside the head camera's image."""
-    model = bare_pr2()
-    data, _ = _scratch()
+    model, view = bare_pr2(), _layout_view()
+    data = view.data
     data.qpos[:] = robot_qpos
     mujoco.mj_kinematics(model, data)
     mujoco.mj_camlight(model, data)
-    width, height = (int(v) for v in model.cam_resolution[model.camera(HEAD_CAMERA).id])
-    K = camera_intrinsics(model, HEAD_CAMERA, width, height)
-    pose = camera_pose_optical(model, data, HEAD_CAMERA)
-    circle = np.stack([np.cos(_RIM), np.sin(_RIM)], axis=1)
-    points = []
-    for spot, object_height in zip(spots, heights):
-        rim = circle * spot.radius + spot.xy
-        points += [np.column_stack([rim, np.full(12, table.height + z)])
-                   for z in (0.0, object_height)]
+    width, height = view.size
+    pose = camera_pose_optical(model, data, view.camera)
+    # per object its bottom rim, then its top rim: 12 points each
+    points = np.empty((len(spots), 2, len(_RIM), 3))
+    for i, (spot, object_height) in enumerate(zip(spots, heights)):
+        points[i, :, :, :2] = _RIM * spot.radius + spot.xy
+        points[i, 0, :, 2] = table.height + 0.0
+        points[i, 1, :, 2] = table.height + object_height
     with np.errstate(divide="ignore", invalid="ignore"):
-        pixels, depth = project_points(np.concatenate(points), K, pose)
+        pixels, depth = project_points(points.reshape(-1, 3), view.K, pose)
     return not (np.any(depth <= 0) or np.any(pixels < IMAGE_MARGIN)
                 or np.any(pixels[:, 0] > width - IMAGE_MARGIN)
                 or np.any(pixels[:, 1] > height - IMAGE_MARGIN))
@@ -139,19 +157,15 @@ def _choose_distractors(count: int, rng: np.random.Generator) -> list[ObjectDefi
 
 def _geom_tables(model: mujoco.MjModel, placed: list[PlacedObject]) -> tuple[tuple[str, ...], np.ndarray]:
     index = {o.name: i for i, o in enumerate(placed)}
-    absorber_materials = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
-                          for name in ROBOT_ABSORBER_MATERIALS}
-    classes, owners = [], np.full(model.ngeom, -1, dtype=int)
-    for g in range(model.ngeom):
-        owner = index.get(model.body(model.geom_bodyid[g]).name, -1)
-        owners[g] = owner
-        if owner >= 0:
-            classes.append(placed[owner].optical_class)
-        elif model.geom_matid[g] in absorber_materials:
-            classes.append("absorber")
-        else:
-            classes.append("diffuse")
-    return tuple(classes), owners
+    absorber_materials = [m for m in (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, name)
+                                      for name in ROBOT_ABSORBER_MATERIALS) if m >= 0]
+    body_owner = [index.get(model.body(b).name, -1) for b in range(model.nbody)]
+    owners = np.array([body_owner[b] for b in model.geom_bodyid], dtype=int)
+    absorbing = np.isin(model.geom_matid, absorber_materials)
+    classes = tuple(placed[owner].optical_class if owner >= 0
+                    else "absorber" if absorber else "diffuse"
+                    for owner, absorber in zip(owners.tolist(), absorbing.tolist()))
+    return classes, owners
 
 
 def _checked_range(name: str, value: tuple[float, float]) -> tuple[float, float]:
@@ -179,7 +193,7 @@ class Layout:
         out = []
         for defn, name, spot in zip(self.definitions, self.names, self.spots):
             position = np.array([*spot.xy, self.table.height + DROP_HEIGHT])
-            pose = pose_matrix(position, Rotation.from_euler("z", spot.yaw).as_matrix())
+            pose = pose_matrix(position, spot.rotation.as_matrix())
             out.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
                                     pose=pose, distance=spot.distance, definition=defn))
         return out
@@ -188,7 +202,7 @@ class Layout:
         """The objects' free-joint qpos (position, then w-first quaternion), in order."""
         out = []
         for spot in self.spots:
-            quat_xyzw = Rotation.from_euler("z", spot.yaw).as_quat()
+            quat_xyzw = spot.rotation.as_quat()
             out += [*spot.xy, self.table.height + DROP_HEIGHT, quat_xyzw[3], *quat_xyzw[:3]]
         return np.array(out)
 

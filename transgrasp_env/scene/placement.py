@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from transgrasp_env.scene.table import Table
 
@@ -27,6 +29,11 @@ class Spot:
         """Horizontal distance from the robot's centre (base_footprint) to the object's axis."""
         return float(np.hypot(*self.xy))
 
+    @cached_property
+    def rotation(self) -> Rotation:
+        """The object's turn about the vertical."""
+        return Rotation.from_euler("z", self.yaw)
+
 
 def sample_spots(radii: list[float], ranges: list[tuple[float, float]], table: Table,
                  rng: np.random.Generator, tries_per_object: int = 200) -> list[Spot] | None:
@@ -40,9 +47,14 @@ def sample_spots(radii: list[float], ranges: list[tuple[float, float]], table: T
             xy = distance * np.array([math.cos(bearing), math.sin(bearing)])
             if not table.contains(xy, radius + EDGE_MARGIN):
                 continue
-            if all(np.linalg.norm(xy - s.xy) >= radius + s.radius + CLEARANCE for s in spots):
+            if all(_apart(xy - s.xy, radius + s.radius + CLEARANCE) for s in spots):
                 spots.append(Spot(xy=xy, radius=radius, yaw=float(rng.uniform(-math.pi, math.pi))))
                 break
         else:
             return None
     return spots
+
+
+def _apart(offset: np.ndarray, gap: float) -> bool:
+    """Whether a 2-vector is at least `gap` long (the Euclidean norm as numpy computes it)."""
+    return math.sqrt(offset.dot(offset)) >= gap

@@ -81,6 +81,10 @@ class ScenePool:
         self._texture = model.texture("table_top").id
         self._top = model.material("table_top").id
         self._robot_nq = bare_pr2().nq
+        self._parked_key = self._parked_qpos()
+        heads = ("head_pan_joint", "head_tilt_joint")
+        self._head_ctrl = [model.actuator(joint.removesuffix("_joint")).id for joint in heads]
+        self._head_qpos = [int(bare_pr2().joint(joint).qposadr[0]) for joint in heads]
         self.texture_version = 0  # counts the writes of the top's texels
 
     def _parked(self, index: int) -> np.ndarray:
@@ -105,7 +109,7 @@ class ScenePool:
         model = self.model
         key_qpos = model.key_qpos[self._home]
         key_qpos[:self._robot_nq] = layout.robot_qpos
-        key_qpos[self._robot_nq:] = self._parked_qpos()
+        key_qpos[self._robot_nq:] = self._parked_key
         inside = set(layout.names)
         object_qpos = layout.object_qpos().reshape(-1, 7)
         for name, qpos in zip(layout.names, object_qpos):
@@ -117,10 +121,7 @@ class ScenePool:
             model.geom_contype[geoms] = WORLD_CONTYPE if here else 0
             model.geom_conaffinity[geoms] = WORLD_CONAFFINITY if here else 0
             model.body_gravcomp[body] = 0.0 if here else 1.0
-        key_ctrl = model.key_ctrl[self._home]
-        for joint in ("head_pan_joint", "head_tilt_joint"):
-            key_ctrl[model.actuator(joint.removesuffix("_joint")).id] = layout.robot_qpos[
-                bare_pr2().joint(joint).qposadr[0]]
+        model.key_ctrl[self._home, self._head_ctrl] = layout.robot_qpos[self._head_qpos]
         if texture:
             start = model.tex_adr[self._texture]
             texels = top_texture_pixels(layout.look)
