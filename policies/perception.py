@@ -20,6 +20,7 @@ from perception import ObjectEstimate, PoseModel, detect, estimate_poses
 from perception.detection import Detection, TablePlane
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
+from transgrasp_env.control.base_planner import BASE_HALF_WIDTH, path_length
 from transgrasp_env.control.grasp_planner import side_grasp_pose
 from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choice, plan_with_stands
 from transgrasp_env.envs import grasp_pose_action
@@ -32,6 +33,9 @@ TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inlie
 # moves the arm as the env's execution on the real table does
 EXCLUSION_PX = 5  # px round a recognised object's silhouette that are its own
 REMEMBERED_MARGIN = 0.03  # m: an obstacle remembered this near the target is the target
+IMAGE_BORDER_PX = 3  # px: a hull point this near the image's bottom row is where the view ends
+TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken this far over
+# the front of the base (a table top reaches over a PR2 standing at it)
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
 
@@ -142,7 +146,8 @@ class PerceptionGraspPolicy:
         accounted = _grown(accounted, EXCLUSION_PX)
         clutter = occupied_cylinders(depth, K, plane, accounted)
         obstacles = tuple(_to_world(c, world_from_camera) for c in clutter)
-        return Perception(detection, objects, obstacles, _table(plane, world_from_camera))
+        return Perception(detection, objects, obstacles,
+                          _table(plane, world_from_camera, K, depth.shape, world_from_base))
 
     # ------------------------------------------------------------------ planning
     def _look_closer(self, perception: Perception, observation: dict) -> Choice | None:
@@ -158,15 +163,19 @@ class PerceptionGraspPolicy:
             return None
         x, y, _ = max(far, key=lambda p: np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]))
         point = np.array([x, y, perception.table.height + LOOK_HEIGHT])
-        pose = side_grasp_pose(point, float(np.arctan2(y - base[1, 3], x - base[0, 3])),
-                               np.radians(40))
         grasp = Grasp(name="look", height=LOOK_HEIGHT, opening=0.08)
-        choice = executor_choice(perception.table, base, observation["joint_pos"], "look",
-                                 grasp, pose, self.arm, True)
-        if choice is None or choice.stand is None:
-            return None  # the env would grasp there, not drive
+        towards = float(np.arctan2(y - base[1, 3], x - base[0, 3]))
+        choices = []  # come at it from the robot, else across a side or the back edge
+        for yaw in (towards, np.pi / 2, -np.pi / 2, np.pi):
+            pose = side_grasp_pose(point, float(yaw), np.radians(40))
+            choice = executor_choice(perception.table, base, observation["joint_pos"], "look",
+                                     grasp, pose, self.arm, True)
+            if choice is not None and choice.stand is not None:  # else it would grasp there
+                choices.append(choice)
+        if not choices:
+            return None
         self._looked = self.looking = True
-        return choice
+        return min(choices, key=lambda c: path_length(list(c.path)))
 
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
         candidates = [o for o in perception.objects
@@ -227,16 +236,25 @@ def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:
                     float(z + definition.profile.height))
 
 
-def _table(plane: TablePlane, world_from_camera: np.ndarray) -> Table | None:
+def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
+           image_shape: tuple[int, int], world_from_base: np.ndarray) -> Table | None:
     """The table as the plane fitted to it shows it: its height, and the box round its
     inlier hull grown by `TABLE_MARGIN` (symmetric about the axis the robot started on
-    before it, as `Table` is), in the world."""
+    before it, as `Table` is), in the world. Where the hull's front runs along the image's
+    bottom, the front edge lies out of view: facing the table, the robot takes it
+    `TOP_OVER_BASE` over its base's front."""
     hull = plane.hull.reshape(-1, 2).astype(float)
     origin = -plane.offset * plane.normal  # the plane's point nearest the camera
     points = origin + hull @ plane.basis
     in_world = points @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
     height = float(np.median(in_world[:, 2]))
     front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, 0.2)
+    rows = (points @ K.T)[:, 1] / points[:, 2]
+    nearest = in_world[:, 0] <= in_world[:, 0].min() + 0.01
+    facing = world_from_base[0, 0] > np.cos(np.radians(30))  # the base looks along +x
+    if facing and np.any(rows[nearest] >= image_shape[0] - 1 - IMAGE_BORDER_PX):
+        base_front = world_from_base[0, 3] + BASE_HALF_WIDTH / world_from_base[0, 0]
+        front = min(front, float(base_front) - TOP_OVER_BASE)
     depth = float(in_world[:, 0].max()) + TABLE_MARGIN - front
     width = 2.0 * (float(np.abs(in_world[:, 1]).max()) + TABLE_MARGIN)
     if depth <= 0 or width <= 0 or height <= 0:

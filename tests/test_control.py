@@ -113,6 +113,46 @@ def test_a_grasp_inside_the_table_is_not_planned(ik) -> None:
     assert plan is not None and len(plan.approach) > 10
 
 
+def test_a_way_in_the_waypoint_chain_misses_is_still_walked(ik, monkeypatch) -> None:
+    """Solving above, pre-grasp, grasp and lift each from the last solution is a stricter
+    test than the tracked motion: where it fails at every height, the path from the
+    highest is walked all the same, and kept only if the IK gets there."""
+    from transgrasp_env.control import grasp_planner
+    from transgrasp_env.objects import Grasp
+
+    table = Table()
+    grasp = Grasp(name="body", height=0.1, opening=0.08)
+    pose = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(40))
+    chained = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                           table.height + 0.2)
+    monkeypatch.setattr(grasp_planner, "_solves_chain", lambda *args: False)
+    walked = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                          table.height + 0.2)
+    assert chained is not None and walked is not None
+    assert walked.above[2, 3] == pytest.approx(table.height + 0.2 + grasp_planner.SAFE_ABOVE_OBJECTS)
+    position_error, orientation_error = pose_error(ik.tool_pose(walked.lift_path[-1]), walked.lift)
+    assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
+    far = side_grasp_pose(np.array([1.5, -0.2, table.height + 0.12]), 0.0)
+    assert grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, far,
+                                        table.height + 0.2) is None
+
+
+def test_poses_between_two_poses_run_straight_and_slerp() -> None:
+    from scipy.spatial.transform import Rotation, Slerp
+
+    from transgrasp_env.poses import interpolate_poses, pose_matrix
+
+    a = pose_matrix([0.1, -0.2, 0.8], Rotation.from_euler("xyz", [0.1, 0.2, 0.3]).as_matrix())
+    b = pose_matrix([0.5, 0.3, 1.0], Rotation.from_euler("xyz", [1.0, -0.5, 2.0]).as_matrix())
+    fractions = np.array([0.0, 0.25, 0.5, 1.0])
+    poses = interpolate_poses(a, b, fractions)
+    slerp = Slerp([0, 1], Rotation.from_matrix([a[:3, :3], b[:3, :3]]))
+    for pose, s in zip(poses, fractions):
+        np.testing.assert_allclose(pose[:3, 3], (1 - s) * a[:3, 3] + s * b[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(pose[:3, :3], slerp(s).as_matrix(), atol=1e-12)
+        np.testing.assert_array_equal(pose[3], [0, 0, 0, 1])
+
+
 def test_the_corridor_rises_with_the_approach_and_ends_at_the_fingertips() -> None:
     from transgrasp_env.control.grasp_planner import corridor_conflicts
 

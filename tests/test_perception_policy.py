@@ -105,3 +105,43 @@ def test_table_6_2_counts_every_placement_with_one_cause(tmp_path) -> None:
         assert record["success"] or record["cause"] in CAUSES
     assert (tmp_path / "grasp_by_distance.png").stat().st_size > 1000
     assert "| near" in out.with_suffix(".md").read_text()
+
+
+def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
+    """The table box is the fitted plane's inlier hull; where the hull's front runs along
+    the image's bottom row the front edge lies out of view, and the robot, facing the
+    table, takes it over the front of its own base."""
+    from perception.detection import TablePlane
+    from policies.perception import TABLE_MARGIN, TOP_OVER_BASE, _table
+    from transgrasp_env.control.base_planner import BASE_HALF_WIDTH
+
+    K = np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]])
+    tilt = np.radians(30)  # optical frame: z ahead and down, y down, x to the robot's right
+    ahead = np.array([np.cos(tilt), 0, -np.sin(tilt)])
+    down = np.array([-np.sin(tilt), 0, -np.cos(tilt)])
+    world_from_camera = np.eye(4)
+    world_from_camera[:3, :3] = np.column_stack([np.cross(down, ahead), down, ahead])
+    world_from_camera[:3, 3] = [0.0, 0.0, 1.35]
+    rotation, origin = world_from_camera[:3, :3], world_from_camera[:3, 3]
+    up = rotation.T @ [0, 0, 1.0]  # the table z = 0.75, in the camera frame
+    normal, offset = up, -(up @ (rotation.T @ (np.array([0, 0, 0.75]) - origin)))
+    basis = np.array([rotation.T @ [1.0, 0, 0], rotation.T @ [0, 1.0, 0]])
+    ray = np.linalg.inv(K) @ [319.5, 479.0, 1.0]  # the bottom row's centre
+    bottom = origin + rotation @ (ray * (0.6 / -(rotation @ ray)[2]))  # meets z = 0.75
+
+    def table_from(near_x: float):
+        corners = np.array([[near_x, -0.3, 0.75], [near_x, 0.3, 0.75], [1.5, 0.7, 0.75],
+                            [1.5, -0.7, 0.75]])
+        in_camera = (corners - origin) @ rotation
+        hull = ((in_camera + offset * normal) @ basis.T).astype(np.float32)
+        plane = TablePlane(normal=normal, offset=float(offset), hull=hull, basis=basis,
+                           inlier_count=1000)
+        return _table(plane, world_from_camera, K, (480, 640), np.eye(4))
+
+    seen = table_from(bottom[0] + 0.1)
+    assert seen.front == pytest.approx(bottom[0] + 0.1 - TABLE_MARGIN, abs=1e-6)
+    assert seen.height == pytest.approx(0.75, abs=1e-6)
+    cut = table_from(bottom[0])  # the view ends on the table
+    assert cut.front == pytest.approx(BASE_HALF_WIDTH - TOP_OVER_BASE, abs=1e-9)
+    assert cut.front + cut.depth == pytest.approx(1.5 + TABLE_MARGIN, abs=1e-6)
+    assert bottom[0] - TABLE_MARGIN > cut.front  # what it saw ends farther out than that

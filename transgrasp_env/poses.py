@@ -46,7 +46,14 @@ def pose_error(current: np.ndarray, target: np.ndarray) -> tuple[float, float]:
     return float(np.linalg.norm(current[:3, 3] - target[:3, 3])), float(angle)
 
 
-def interpolate_pose(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
-    """The pose a fraction `s` of the way from `a` to `b` (straight line, slerp)."""
+def interpolate_poses(a: np.ndarray, b: np.ndarray, fractions: np.ndarray) -> np.ndarray:
+    """The poses (N, 4, 4) the given fractions of the way from `a` to `b` (straight line,
+    slerp), from one `Slerp`: making one costs more than evaluating it at many fractions."""
+    fractions = np.asarray(fractions, dtype=float)
     slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([a[:3, :3], b[:3, :3]])))
-    return pose_matrix((1 - s) * a[:3, 3] + s * b[:3, 3], slerp(s).as_matrix())
+    poses = np.zeros((len(fractions), 4, 4))
+    poses[:, :3, :3] = slerp(fractions).as_matrix()
+    poses[:, :3, 3] = (1 - fractions)[:, None] * a[:3, 3] + fractions[:, None] * b[:3, 3]
+    poses[:, 3, 3] = 1.0
+    return poses
+

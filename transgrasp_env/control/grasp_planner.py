@@ -17,9 +17,9 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.control.arm_model import Obstacle
-from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK, IKSolution
+from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK
 from transgrasp_env.objects import Grasp
-from transgrasp_env.poses import interpolate_pose, pose_error
+from transgrasp_env.poses import interpolate_poses, pose_error
 from transgrasp_env.scene import PlacedObject
 
 PRE_GRASP_BACKOFF = 0.10  # m back along the approach
@@ -45,9 +45,8 @@ CLEARANCE_SLACK = 0.8  # a planned motion may use up to this share of each clear
 
 @dataclass(frozen=True)
 class GraspPlan:
-    """A chosen grasp of one object: tool-frame waypoints (world 4×4) and the IK
-    configurations (torso + arm) that reach each within 1 mm / 1° — above the pre-grasp,
-    pre-grasp, grasp, lift."""
+    """A chosen grasp of one object: tool-frame waypoints (world 4×4) — above the
+    pre-grasp, pre-grasp, grasp, lift — and the IK's joint paths through them."""
 
     target: str
     grasp: Grasp
@@ -57,7 +56,6 @@ class GraspPlan:
     pre_grasp: np.ndarray
     grasp_pose: np.ndarray
     lift: np.ndarray
-    solutions: tuple[IKSolution, ...]  # one per waypoint, in order
     # joint trajectories (IK configuration per control step) of the three moving stages, made by
     # tracking the Cartesian paths with the IK — every step within its clearance limits
     transit: tuple[np.ndarray, ...] = ()
@@ -126,8 +124,8 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
     trajectory, q = [], np.array(q_start, dtype=float)
     for a, b in zip(poses, poses[1:]):
         steps = max(1, int(np.ceil(np.linalg.norm(b[:3, 3] - a[:3, 3]) / (speed * ik.dt))))
-        for k in range(1, steps + 1):
-            q = ik.step(q, interpolate_pose(a, b, k / steps), move_torso)
+        for pose in interpolate_poses(a, b, np.arange(1, steps + 1) / steps):
+            q = ik.step(q, pose, move_torso)
             trajectory.append(q)
     for _ in range(SETTLE_STEPS):
         position, orientation = pose_error(ik.tool_pose(q), poses[-1])
@@ -151,9 +149,12 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any.
 
     The arm comes in `SAFE_ABOVE_OBJECTS` over `tallest`, or, where it cannot go on from
-    that high over the pre-grasp to the grasp, as high as it can (in `ABOVE_STEP` steps). A planner
-    keeps every path clear (`keep_clear`); an executor of a commanded grasp only tracks it
-    (what it touches, it touches)."""
+    that high over the pre-grasp to the grasp, lower (in `ABOVE_STEP` steps): at the
+    highest whose waypoints the IK reaches each from the last one's solution, or, where it
+    reaches none so, at the highest all the same — the path is then walked, and solving
+    waypoint after waypoint is the stricter test (the arm ends its transit in another
+    posture). A planner keeps every path clear (`keep_clear`); an executor of a commanded
+    grasp only tracks it (what it touches, it touches)."""
     pre_grasp = grasp_pose.copy()
     pre_grasp[:3, 3] -= PRE_GRASP_BACKOFF * grasp_pose[:3, 0]
     lift = grasp_pose.copy()
@@ -161,15 +162,23 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     if not ik.solve(q_start, grasp_pose, True).reached:
         return None  # the grasp itself is out of reach: no way in will help
     highest = max(pre_grasp[2, 3], tallest + SAFE_ABOVE_OBJECTS)
+    aboves = []
     for height in np.arange(highest, pre_grasp[2, 3] - 1e-9, -ABOVE_STEP):
         above = pre_grasp.copy()
         above[2, 3] = height
-        solutions = _solve_chain(ik, q_start, ((above, True), (pre_grasp, False),
-                                               (grasp_pose, False), (lift, False)))
-        if solutions is not None:
-            break
-    else:
-        return None
+        aboves.append(above)
+    above = next((a for a in aboves if _solves_chain(
+        ik, q_start, ((a, True), (pre_grasp, False), (grasp_pose, False), (lift, False)))),
+        aboves[0])
+    return _tracked_plan(ik, q_start, target, grasp, (above, pre_grasp, grasp_pose, lift),
+                         keep_clear)
+
+
+def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
+                  waypoints: tuple[np.ndarray, ...], keep_clear: bool) -> GraspPlan | None:
+    """The plan walking the tool through above, pre-grasp, grasp and lift, or None where
+    the IK does not get there (or, `keep_clear`, comes too close)."""
+    above, pre_grasp, grasp_pose, lift = waypoints
     start = ik.tool_pose(q_start)
     transit = track_path(ik, q_start, [start, above, pre_grasp], TRANSIT_SPEED, True,
                          keep_clear)
@@ -186,21 +195,18 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     approach = grasp_pose[:3, 0]
     return GraspPlan(target=target, grasp=grasp, yaw=float(np.arctan2(approach[1], approach[0])),
                      pitch=float(-np.arcsin(np.clip(approach[2], -1, 1))), above=above,
-                     pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift,
-                     solutions=tuple(solutions), transit=transit, approach=approach_path,
-                     lift_path=lift_path)
+                     pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift, transit=transit,
+                     approach=approach_path, lift_path=lift_path)
 
 
-def _solve_chain(ik: ArmIK, q: np.ndarray, poses) -> list[IKSolution] | None:
-    """The IK's solutions reaching each (pose, move_torso) in turn, or None at a miss."""
-    solutions = []
+def _solves_chain(ik: ArmIK, q: np.ndarray, poses) -> bool:
+    """Whether the IK reaches each (pose, move_torso) in turn, each from the last solution."""
     for pose, move_torso in poses:
         solution = ik.solve(q, pose, move_torso)
         if not solution.reached:
-            return None
-        solutions.append(solution)
+            return False
         q = solution.q
-    return solutions
+    return True
 
 
 def executor_plan(executor: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
