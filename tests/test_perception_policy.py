@@ -145,3 +145,15 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     assert cut.front == pytest.approx(BASE_HALF_WIDTH - TOP_OVER_BASE, abs=1e-9)
     assert cut.front + cut.depth == pytest.approx(1.5 + TABLE_MARGIN, abs=1e-6)
     assert bottom[0] - TABLE_MARGIN > cut.front  # what it saw ends farther out than that
+
+
+def test_each_grasp_setting_logs_to_its_own_file() -> None:
+    """A run resumes its log: two settings sharing one would mix their placements."""
+    from transgrasp.experiments.grasp_eval import ARMS, POSES, GraspEvalConfig
+
+    stems = {GraspEvalConfig(poses=poses, arm=arm, base_motion=moving).default_stem
+             for poses in POSES for arm in ARMS for moving in (False, True)}
+    assert len(stems) == len(POSES) * len(ARMS) * 2
+    assert GraspEvalConfig(poses="truth").default_stem == "grasp_truth"  # the thesis's setting
+    assert GraspEvalConfig(arm="auto", base_motion=True).default_stem == \
+        "grasp_perceived_either_arm_base_motion"

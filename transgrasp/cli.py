@@ -171,8 +171,7 @@ def _eval_grasp(args: argparse.Namespace) -> int:
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
                              base_motion=args.base_motion, arm=args.arm)
-    suffix = "_base_motion" if args.base_motion else ""
-    out = args.out or Path(f"runs/eval/grasp_{args.poses}{suffix}.json")
+    out = args.out or Path(f"runs/eval/{config.default_stem}.json")
     _run_experiment("grasp", config, run_grasp_eval, markdown_table, out, args)
     return 0
 
@@ -301,7 +300,8 @@ def build_parser() -> argparse.ArgumentParser:
     grasp.add_argument("--arm", default="right", choices=["right", "left", "auto"],
                        help="the arm that grasps ('auto': whichever reaches)")
     grasp.add_argument("--out", type=Path, default=None,
-                       help="results JSON (default runs/eval/grasp_<poses>[_base_motion].json)")
+                       help="results JSON (default runs/eval/grasp_<poses>[_left_arm|_either_arm]"
+                            "[_base_motion].json: each setting its own log to resume)")
     _add_worker_arguments(grasp)
     grasp.set_defaults(run=_eval_grasp)
 

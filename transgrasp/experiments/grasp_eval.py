@@ -67,6 +67,13 @@ class GraspEvalConfig:
             raise ValueError(f"arm must be one of {ARMS}, got {self.arm!r}")
 
     @property
+    def default_stem(self) -> str:
+        """The results' file name without its suffix: one per poses and setting, so that a
+        run resumes only its own setting's log."""
+        arm = {"right": "", "left": "_left_arm", "auto": "_either_arm"}[self.arm]
+        return f"grasp_{self.poses}{arm}{'_base_motion' if self.base_motion else ''}"
+
+    @property
     def setting(self) -> str:
         """How the robot may move: 'fixed base, right arm', 'base motion, either arm', …"""
         arm = {"auto": "either arm", "right": "right arm", "left": "left arm"}[self.arm]
