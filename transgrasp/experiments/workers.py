@@ -1,9 +1,10 @@
 """Where an experiment's scenes run: in this process, on local worker processes, or on Ray.
 
 Every experiment is a function of one seed returning one JSON record, so the engines only
-differ in where that function runs: `Workers(processes=N)` starts N spawned processes (an
-EGL context must not cross a fork), `Workers(ray="")` runs Ray tasks on a local Ray
-instance, `Workers(ray="host:port")` on a cluster (`pip install 'transgrasp[ray]'`).
+differ in where that function runs: `Workers(processes=N)` runs scenes in this process and
+on N - 1 spawned ones (an EGL context must not cross a fork), `Workers(ray="")` runs Ray
+tasks on a local Ray instance, `Workers(ray="host:port")` on a cluster
+(`pip install 'transgrasp[ray]'`).
 Records come back to the calling process one at a time, in any order, and are handed to
 `on_record` as they arrive — the results log is written there, so a worker that dies
 loses only the scene it was on, which the next run redoes.
@@ -12,14 +13,16 @@ loses only the scene it was on, which the next run redoes.
 from __future__ import annotations
 
 import multiprocessing as mp
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 
+
 @dataclass(frozen=True)
 class Workers:
-    """Local processes (`processes`), or Ray (`ray`: "" for a local instance, or an
-    address); the default runs everything in this process."""
+    """Local processes (`processes`, this one included), or Ray (`ray`: "" for a local
+    instance, or an address); the default runs everything in this process."""
 
     processes: int = 1
     ray: str | None = None
@@ -52,7 +55,11 @@ def map_seeds(evaluate: Callable[[int], dict], seeds: Sequence[int], workers: Wo
 
 
 def _serve(evaluate: Callable[[int], dict], connection: Connection) -> None:
-    """A worker: evaluates the seeds sent to it, one at a time, until it is sent None."""
+    """A worker: evaluates the seeds sent to it, one at a time, until it is sent None; then
+    it leaves at once: its records are sent and its files closed, and the interpreter's
+    teardown (numba, trimesh, GL) would keep the caller waiting ≈ 0.6 s."""
+    import os
+    import sys
     import traceback
 
     while (seed := connection.recv()) is not None:
@@ -60,21 +67,41 @@ def _serve(evaluate: Callable[[int], dict], connection: Connection) -> None:
             connection.send(("done", seed, evaluate(seed)))
         except Exception:  # handed to the caller, which stops the run
             connection.send(("error", seed, traceback.format_exc()))
+    connection.close()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
                   on_record: Callable[[dict], None]) -> list[int]:
-    """One pipe per worker and one seed in flight on each, so a worker's death (its pipe
-    closes) names exactly the scene it was on; a fresh worker takes its place."""
+    """This process and `count - 1` spawned workers take seeds from one list. This process
+    evaluates in its own thread (its renderers stay where they were made) while a helper
+    thread serves the workers' pipes, so the first scenes are done while the workers start.
+    One pipe per worker and one seed in flight on each: a worker's death (its pipe closes)
+    names exactly the scene it was on, and a fresh worker takes its place."""
     context = mp.get_context("spawn")  # an EGL context must not cross a fork
     todo = list(reversed(seeds))
+    lock = threading.Lock()  # guards `todo` and `on_record`
     busy: dict[Connection, tuple[mp.process.BaseProcess, int]] = {}
     lost: list[int] = []
+    failure: list[BaseException] = []
+    stop = threading.Event()
 
-    def hand_out(connection: Connection, process: mp.process.BaseProcess) -> None:
-        seed = todo.pop()
+    def next_seed() -> int | None:
+        with lock:
+            return todo.pop() if todo and not stop.is_set() else None
+
+    def hand_out(connection: Connection, process: mp.process.BaseProcess) -> bool:
+        seed = next_seed()
+        if seed is None:
+            connection.send(None)
+            process.join()
+            connection.close()
+            return False
         connection.send(seed)
         busy[connection] = (process, seed)
+        return True
 
     def start_worker() -> None:
         here, there = context.Pipe()
@@ -83,36 +110,54 @@ def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
         there.close()  # the worker holds the only other end: its death closes the pipe
         hand_out(here, process)
 
-    try:
-        for _ in range(min(count, len(todo))):
-            start_worker()
-        while busy:
-            for connection in wait(list(busy)):
-                process, seed = busy.pop(connection)
-                try:
-                    kind, _, payload = connection.recv()
-                except EOFError:  # the worker died mid-scene
-                    process.join()
-                    connection.close()
-                    lost.append(seed)
-                    if todo:
-                        start_worker()
-                    continue
-                if kind == "error":
-                    busy[connection] = (process, seed)  # stopped in `finally`
-                    raise WorkerError(f"seed {seed} failed in a worker:\n{payload}")
-                on_record(payload)
-                if todo:
+    def serve_workers() -> None:
+        try:
+            while busy:
+                for connection in wait(list(busy)):
+                    process, seed = busy.pop(connection)
+                    try:
+                        kind, _, payload = connection.recv()
+                    except (EOFError, OSError):  # the worker died mid-scene (or was stopped)
+                        process.join()
+                        connection.close()
+                        if not stop.is_set():
+                            lost.append(seed)
+                            with lock:
+                                more = bool(todo)
+                            if more:
+                                start_worker()
+                        continue
+                    if kind == "error":
+                        busy[connection] = (process, seed)  # stopped in `finally`
+                        raise WorkerError(f"seed {seed} failed in a worker:\n{payload}")
+                    with lock:
+                        on_record(payload)
                     hand_out(connection, process)
-                else:
-                    connection.send(None)
-                    process.join()
-                    connection.close()
+        except BaseException as error:  # handed to the calling thread
+            failure.append(error)
+            stop.set()
+
+    helper = None
+    try:
+        for _ in range(min(count - 1, len(todo) - 1)):
+            start_worker()
+        helper = threading.Thread(target=serve_workers, daemon=True)
+        helper.start()
+        while (seed := next_seed()) is not None:
+            record = evaluate(seed)
+            with lock:
+                on_record(record)
+        helper.join()
+        if failure:
+            raise failure[0]
     finally:
-        for connection, (process, _) in busy.items():
+        stop.set()
+        for connection, (process, _) in list(busy.items()):
             process.terminate()
             process.join(timeout=5)
             connection.close()
+        if helper is not None:
+            helper.join(timeout=5)
     return lost
 
 
