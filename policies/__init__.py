@@ -1,6 +1,7 @@
 """Policies that map TransGrasp observations to actions."""
 
 from policies.oracle import OracleGraspPolicy
-from policies.perception import PerceivedObject, Perception, PerceptionGraspPolicy
+from policies.perception import MAX_ACTIONS, PerceivedObject, Perception, PerceptionGraspPolicy
 
-__all__ = ["OracleGraspPolicy", "PerceivedObject", "Perception", "PerceptionGraspPolicy"]
+__all__ = ["MAX_ACTIONS", "OracleGraspPolicy", "PerceivedObject", "Perception",
+           "PerceptionGraspPolicy"]

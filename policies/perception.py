@@ -37,6 +37,8 @@ IMAGE_BORDER_PX = 3  # px: a hull point this near the image's bottom row is wher
 TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken this far over
 # the front of the base (a table top reaches over a PR2 standing at it)
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
+MAX_ACTIONS = 3  # grasp_pose actions an episode at most: a drive to look closer, a drive to
+# a stand, the grasp
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
 
 
@@ -154,7 +156,9 @@ class PerceptionGraspPolicy:
         """Where the target was not found: a drive to the farthest thing on the table it
         could not make out (a hole, a cluster of readings, another glass), from where the
         head looks at it again. As a `grasp_pose` over it, out of reach from here, so that
-        the env drives there and turns the head onto it (it never grasps it)."""
+        the env drives there and turns the head onto it (it never grasps it). Once an
+        episode: a second look, from where the first took it, found nothing more on the
+        tuning seeds."""
         base = np.asarray(observation["base_pose"], dtype=float)
         spots = [(o.x, o.y, o.top) for o in perception.obstacles]
         spots += [tuple(o.world_from_object[:3, 3]) for o in perception.objects]

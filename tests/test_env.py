@@ -94,7 +94,11 @@ def test_episodes_start_with_the_objects_at_rest() -> None:
     unwrapped = env.unwrapped
     bodies = [unwrapped.scene.model.body(o.name).id for o in unwrapped.scene.objects]
     assert not unwrapped.data.body_awake[bodies].any()
-    assert 0 < unwrapped.data.time <= 1.0  # settled, within the limit
+    # they start at the depth the soft contact holds them at: asleep after MuJoCo's fewest
+    # awake steps and a few more, where build_scene placed them to a tenth of a millimetre
+    assert 0 < unwrapped.data.time <= 0.15
+    placed = np.array([o.pose[:3, 3] for o in unwrapped.scene.objects])
+    np.testing.assert_allclose(unwrapped.data.xpos[bodies], placed, atol=1e-4)
     hold = np.zeros(7, np.float32)
     hold[6] = 1.0  # the gripper stays open, as reset left it
     for _ in range(10):

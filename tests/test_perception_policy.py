@@ -157,3 +157,29 @@ def test_each_grasp_setting_logs_to_its_own_file() -> None:
     assert GraspEvalConfig(poses="truth").default_stem == "grasp_truth"  # the thesis's setting
     assert GraspEvalConfig(arm="auto", base_motion=True).default_stem == \
         "grasp_perceived_either_arm_base_motion"
+
+
+def test_a_target_not_found_sends_the_robot_to_look_closer_once() -> None:
+    """With base motion, a frame without the target is answered by a drive to look closer
+    at the farthest thing it could not make out; a second such frame, by `not_detected`."""
+    from perception.detection.detector import Detection
+    from policies.perception import Perception
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    spots = [Obstacle(1.3, -0.5, 0.04, 0.9), Obstacle(1.35, 0.45, 0.04, 0.9),
+             Obstacle(1.4, 0.0, 0.04, 0.9), Obstacle(0.6, 0.1, 0.04, 0.9)]
+    seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}), objects=(),
+                      obstacles=tuple(spots), table=Table())
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    choice = policy._plan(seen, observation)
+    assert policy.looking and choice.stand is not None
+    point = choice.plan.grasp_pose[:2, 3]
+    np.testing.assert_allclose(point, [1.35, 0.45], atol=1e-9)  # the farthest from the robot
+    assert policy._plan(seen, observation).reason == "not_detected"
+    policy.reset()
+    assert policy._plan(seen, observation).stand is not None  # a new episode looks again

@@ -121,3 +121,20 @@ def test_bad_requests_get_errors_that_say_what_was_wrong() -> None:
         build_scene(0, n_distractors=50)
     with pytest.raises(ObjectDefinitionError, match="no_such_glass"):
         build_scene(0, objects=["no_such_glass"])
+
+
+def test_the_table_tops_grain_marks_the_share_of_texels_its_look_draws() -> None:
+    from transgrasp_env.scene.table import TEXTURE_SIZE, TableLook, top_texture_pixels
+
+    colour = np.array([0.5, 0.6, 0.7])
+    counts = []
+    for grain in (0.02, 0.1, 0.2):
+        look = TableLook(colour=colour, grain=grain, mark_shade=0.8, specular=0.1, shininess=0.2)
+        texels = top_texture_pixels(look).reshape(-1, 3)
+        base, mark = (255 * colour).astype(np.uint8), (255 * colour * 0.8).astype(np.uint8)
+        marked = np.all(texels == mark, axis=1)
+        assert np.all(marked | np.all(texels == base, axis=1))  # two colours only
+        n = TEXTURE_SIZE ** 2
+        assert abs(marked.sum() - grain * n) < 4 * np.sqrt(grain * (1 - grain) * n)
+        counts.append(marked)
+    assert np.all(counts[1] <= counts[2]) and np.all(counts[0] <= counts[1])  # one pattern

@@ -62,11 +62,12 @@ def _raises_here(seed: int) -> dict:
 
 
 def test_a_scene_that_raises_stops_the_run_with_its_traceback() -> None:
+    before = set(mp.active_children())  # other tests' (vector envs) may still be running
     with pytest.raises(WorkerError, match="bad seed 1"):
         map_seeds(_raises_in_a_worker, [1, 2, 3], Workers(processes=2), lambda r: None)
     with pytest.raises(ValueError, match="here"):
         map_seeds(_raises_here, [1, 2, 3], Workers(processes=2), lambda r: None)
-    assert not mp.active_children()  # the workers were stopped
+    assert set(mp.active_children()) <= before  # the workers were stopped
 
 
 def test_worker_settings_are_checked() -> None:

@@ -24,14 +24,13 @@ import imageio.v3 as iio
 import numpy as np
 
 from perception import overlay_picture, pose_picture
-from policies import OracleGraspPolicy, PerceptionGraspPolicy
+from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.sensors.preview import depth_picture
 
 FPS = 25
 GIF_EVERY = 4  # frames: the gif runs at 6.25 fps, at half the video's size
 POLICIES = ("perception", "oracle")
-MAX_ACTIONS = 3  # with base motion: drive, (drive again,) grasp
 
 
 def _panels(observation: dict, policy: PerceptionGraspPolicy, width: int, height: int

@@ -24,7 +24,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from policies import OracleGraspPolicy, PerceptionGraspPolicy
+from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
 from transgrasp_env.control import PlanFailure
 from transgrasp.experiments.results_log import run_resumable, write_results
 from transgrasp.experiments.workers import Workers
@@ -40,7 +40,6 @@ CAUSES = ("not_detected", "misrecognised", "unreachable", "blocked", "collision"
           "slipped", "broken", "knocked_over")
 POSES = ("perceived", "truth")
 ARMS = ("right", "left", "auto")
-MAX_ACTIONS = 3  # grasp_pose actions an episode: with base motion, drive (and again) and grasp
 
 
 @dataclass(frozen=True)

@@ -149,11 +149,12 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any.
 
     The arm comes in `SAFE_ABOVE_OBJECTS` over `tallest`, or, where it cannot go on from
-    that high over the pre-grasp to the grasp, lower (in `ABOVE_STEP` steps): at the
-    highest whose waypoints the IK reaches each from the last one's solution, or, where it
-    reaches none so, at the highest all the same — the path is then walked, and solving
-    waypoint after waypoint is the stricter test (the arm ends its transit in another
-    posture). A planner keeps every path clear (`keep_clear`); an executor of a commanded
+    that high over the pre-grasp to the grasp, lower (in `ABOVE_STEP` steps): first at the
+    highest whose waypoints the IK reaches each from the last one's solution, then, where
+    that path is not walked through, at each height from the top — the path is what
+    counts, and solving waypoint after waypoint is only the quick test (the arm ends its
+    transit in another posture; a centimetre of table edge more or less changes which
+    heights a walk gets through). A planner keeps every path clear (`keep_clear`); an executor of a commanded
     grasp only tracks it (what it touches, it touches)."""
     pre_grasp = grasp_pose.copy()
     pre_grasp[:3, 3] -= PRE_GRASP_BACKOFF * grasp_pose[:3, 0]
@@ -167,11 +168,15 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
         above = pre_grasp.copy()
         above[2, 3] = height
         aboves.append(above)
-    above = next((a for a in aboves if _solves_chain(
+    first = next((a for a in aboves if _solves_chain(
         ik, q_start, ((a, True), (pre_grasp, False), (grasp_pose, False), (lift, False)))),
-        aboves[0])
-    return _tracked_plan(ik, q_start, target, grasp, (above, pre_grasp, grasp_pose, lift),
-                         keep_clear)
+        None)
+    for above in ([first] if first is not None else []) + [a for a in aboves if a is not first]:
+        plan = _tracked_plan(ik, q_start, target, grasp, (above, pre_grasp, grasp_pose, lift),
+                             keep_clear)
+        if plan is not None:
+            return plan
+    return None
 
 
 def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,

@@ -13,8 +13,9 @@ Each `reset` draws a new scene from the env's random stream and writes it into o
 compiled model (a pool of bodies for every object the options can draw, those out of the
 scene parked under the floor): no recompiling, no new renderers, a few ms. The scene of a
 reset is `build_scene(info["scene_seed"], **options)`'s: the same objects where that
-places them. The placed objects then settle (≈ 0.2 s simulated, ~1 mm) until MuJoCo puts
-them to sleep: an episode starts with the scene at rest, as a robot finds it. An env that
+places them, standing at the depth MuJoCo's soft contact holds them at. They then settle
+(≈ 0.13 s simulated, < 0.01 mm) until MuJoCo puts them to sleep: an episode starts with
+the scene at rest, as a robot finds it. An env that
 renders nothing (`obs_mode="state"`, no `render_mode`) leaves the table top's texture as
 it was: render `env.unwrapped.scene.model` yourself only from an env that renders.
 

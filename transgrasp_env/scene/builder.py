@@ -23,7 +23,9 @@ from transgrasp_env.scene.object_bodies import add_object_assets, add_object_bod
 from transgrasp_env.scene.placement import Spot, sample_spots
 from transgrasp_env.scene.table import Table, TableLook, add_table
 
-DROP_HEIGHT = 0.001  # m: objects start this far above the top and settle onto it
+# m: where an object's base starts, against the top: the depth MuJoCo's soft contact holds
+# it at under its weight, so that it is at rest (and asleep) within a few steps
+START_HEIGHT = -0.00011
 IMAGE_MARGIN = 8  # px: every object must lie this far inside the head camera's image
 DISTRACTOR_CLASSES = ("absorber", "specular", "diffuse")
 ROBOT_ABSORBER_MATERIALS = ("pr2_black",)  # dark parts a Kinect reads as holes
@@ -192,7 +194,7 @@ class Layout:
     def placed(self) -> list[PlacedObject]:
         out = []
         for defn, name, spot in zip(self.definitions, self.names, self.spots):
-            position = np.array([*spot.xy, self.table.height + DROP_HEIGHT])
+            position = np.array([*spot.xy, self.table.height + START_HEIGHT])
             pose = pose_matrix(position, spot.rotation.as_matrix())
             out.append(PlacedObject(name=name, kind=defn.name, optical_class=defn.optical_class,
                                     pose=pose, distance=spot.distance, definition=defn))
@@ -203,7 +205,7 @@ class Layout:
         out = []
         for spot in self.spots:
             quat_xyzw = spot.rotation.as_quat()
-            out += [*spot.xy, self.table.height + DROP_HEIGHT, quat_xyzw[3], *quat_xyzw[:3]]
+            out += [*spot.xy, self.table.height + START_HEIGHT, quat_xyzw[3], *quat_xyzw[:3]]
         return np.array(out)
 
 

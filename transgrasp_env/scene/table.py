@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import mujoco
 import numpy as np
@@ -65,21 +66,35 @@ class TableLook:
                          shininess=float(rng.uniform(0.1, 0.5)))
 
 
-def add_top_texture(spec: mujoco.MjSpec, look: TableLook) -> None:
-    """The top's texture (MuJoCo's flat builtin with random marks) for `look`."""
-    texture = spec.add_texture(name="table_top", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                               builtin=mujoco.mjtBuiltin.mjBUILTIN_FLAT,
-                               mark=mujoco.mjtMark.mjMARK_RANDOM, random=look.grain,
-                               width=256, height=256)
-    texture.rgb1 = look.colour
-    texture.markrgb = np.clip(look.colour * look.mark_shade, 0, 1)
+TEXTURE_SIZE = 256  # texels a side; the top repeats the texture 3 x 3
+
+
+@cache
+def _grain_order() -> tuple[np.ndarray, np.ndarray]:
+    """A fixed field of uniform draws, one a texel (the grain's pattern, the same for every
+    table, as MuJoCo's builtin random marks are), sorted: its values and their texels."""
+    field = np.random.default_rng(0).random(TEXTURE_SIZE * TEXTURE_SIZE)
+    order = np.argsort(field, kind="stable")
+    return field[order], order
 
 
 def top_texture_pixels(look: TableLook) -> np.ndarray:
-    """The texels `add_top_texture` compiles to, for writing into a compiled model."""
-    spec = mujoco.MjSpec()
-    add_top_texture(spec, look)
-    return spec.compile().tex_data.copy()
+    """(TEXTURE_SIZE² · 3,) uint8 RGB texels of the top: its colour, with the texels whose
+    grain draw falls below `look.grain` marked in the mark shade."""
+    values, order = _grain_order()
+    base = (255 * look.colour).astype(np.uint8)
+    mark = (255 * np.clip(look.colour * look.mark_shade, 0, 1)).astype(np.uint8)
+    texels = np.empty((len(order), 3), np.uint8)
+    texels[:] = base
+    texels[order[:int(np.searchsorted(values, look.grain))]] = mark
+    return texels.ravel()
+
+
+def add_top_texture(spec: mujoco.MjSpec, look: TableLook) -> None:
+    """The top's texture for `look` (`top_texture_pixels`, which a pool writes per scene)."""
+    texture = spec.add_texture(name="table_top", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                               width=TEXTURE_SIZE, height=TEXTURE_SIZE, nchannel=3)
+    texture.data = top_texture_pixels(look).tobytes()
 
 
 def add_table(spec: mujoco.MjSpec, table: Table, look: TableLook) -> None:
