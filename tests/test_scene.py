@@ -138,3 +138,38 @@ def test_the_table_tops_grain_marks_the_share_of_texels_its_look_draws() -> None
         assert abs(marked.sum() - grain * n) < 4 * np.sqrt(grain * (1 - grain) * n)
         counts.append(marked)
     assert np.all(counts[1] <= counts[2]) and np.all(counts[0] <= counts[1])  # one pattern
+
+
+def _reference_spots(radii, ranges, table, rng, tries=200):
+    """sample_spots as numpy writes it: `rng.uniform` draws, vector norms."""
+    from transgrasp_env.scene.placement import CLEARANCE, EDGE_MARGIN, MAX_BEARING
+
+    spots = []
+    for radius, (near, far) in zip(radii, ranges):
+        for _ in range(tries):
+            distance = np.sqrt(rng.uniform(near ** 2, far ** 2))
+            bearing = rng.uniform(-MAX_BEARING, MAX_BEARING)
+            xy = distance * np.array([np.cos(bearing), np.sin(bearing)])
+            if not table.contains(xy, radius + EDGE_MARGIN):
+                continue
+            if all(np.linalg.norm(xy - s[0]) >= radius + s[1] + CLEARANCE for s in spots):
+                spots.append((xy, radius, float(rng.uniform(-np.pi, np.pi))))
+                break
+        else:
+            return None
+    return spots
+
+
+def test_spot_sampling_draws_what_numpys_uniform_draws() -> None:
+    from transgrasp_env.scene import Table
+    from transgrasp_env.scene.placement import sample_spots
+
+    radii = [0.04, 0.035, 0.03, 0.05, 0.045, 0.02, 0.04, 0.06]
+    ranges = [(0.45, 1.0)] * 8
+    for seed in range(60):
+        ours = sample_spots(radii, ranges, Table(), np.random.default_rng(seed))
+        theirs = _reference_spots(radii, ranges, Table(), np.random.default_rng(seed))
+        assert (ours is None) == (theirs is None)
+        for spot, (xy, radius, yaw) in zip(ours or [], theirs or []):
+            np.testing.assert_array_equal(spot.xy, xy)
+            assert spot.yaw == yaw and spot.radius == radius

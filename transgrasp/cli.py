@@ -198,7 +198,8 @@ def _dataset(args: argparse.Namespace) -> int:
 
 def _add_worker_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=1, metavar="N",
-                        help="local worker processes (results are the same for any number)")
+                        help="local processes, this one included (results are the same for any "
+                             "number)")
     parser.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
                         help="run the scenes as Ray tasks, on the cluster at ADDRESS or a local "
                              "instance (pip install 'transgrasp[ray]')")

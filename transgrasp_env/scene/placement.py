@@ -38,23 +38,31 @@ class Spot:
 def sample_spots(radii: list[float], ranges: list[tuple[float, float]], table: Table,
                  rng: np.random.Generator, tries_per_object: int = 200) -> list[Spot] | None:
     """One spot per radius, its distance from the robot within the matching (near, far) of
-    `ranges`, or None when they did not all fit after the given tries."""
+    `ranges`, or None when they did not all fit after the given tries.
+
+    Each draw is `low + (high - low) * rng.random()`, which is what `rng.uniform(low, high)`
+    computes (the same numbers, a quarter of the call's cost), in plain floats."""
     spots: list[Spot] = []
+    taken: list[tuple[float, float, float]] = []  # x, y, radius of the spots so far
+    bearings = 2 * MAX_BEARING
     for radius, (near, far) in zip(radii, ranges):
+        low, span = near ** 2, far ** 2 - near ** 2
         for _ in range(tries_per_object):
-            distance = math.sqrt(rng.uniform(near ** 2, far ** 2))  # uniform over the area
-            bearing = rng.uniform(-MAX_BEARING, MAX_BEARING)
-            xy = distance * np.array([math.cos(bearing), math.sin(bearing)])
-            if not table.contains(xy, radius + EDGE_MARGIN):
+            distance = math.sqrt(low + span * rng.random())  # uniform over the area
+            bearing = -MAX_BEARING + bearings * rng.random()
+            x, y = distance * math.cos(bearing), distance * math.sin(bearing)
+            if not table.contains((x, y), radius + EDGE_MARGIN):
                 continue
-            if all(_apart(xy - s.xy, radius + s.radius + CLEARANCE) for s in spots):
-                spots.append(Spot(xy=xy, radius=radius, yaw=float(rng.uniform(-math.pi, math.pi))))
+            if all(_apart(x - sx, y - sy, radius + sr + CLEARANCE) for sx, sy, sr in taken):
+                yaw = -math.pi + 2 * math.pi * rng.random()
+                spots.append(Spot(xy=np.array([x, y]), radius=radius, yaw=yaw))
+                taken.append((x, y, radius))
                 break
         else:
             return None
     return spots
 
 
-def _apart(offset: np.ndarray, gap: float) -> bool:
-    """Whether a 2-vector is at least `gap` long (the Euclidean norm as numpy computes it)."""
-    return math.sqrt(offset.dot(offset)) >= gap
+def _apart(dx: float, dy: float, gap: float) -> bool:
+    """Whether the offset (dx, dy) is at least `gap` long."""
+    return math.sqrt(dx * dx + dy * dy) >= gap
