@@ -89,6 +89,20 @@ def test_the_drive_keeps_the_pr2_base_limits_and_ends_on_the_goal() -> None:
     np.testing.assert_allclose(drive.at(0.0), path[0])
 
 
+def test_a_drive_continues_from_the_yaw_joint_across_the_half_turn() -> None:
+    """A path planned from a heading of +π, with the yaw joint at −π (or a turn further
+    on), is driven from where the joint is: the command never jumps a whole turn."""
+    from transgrasp_env.control.base_drive import continuing
+
+    path = [(1.68, 0.04, np.pi), (2.35, 0.04, np.pi), (2.35, 1.55, 3.95)]
+    for yaw_now in (-np.pi, np.pi, np.pi + 2 * np.pi, -np.pi - 4 * np.pi):
+        drive = BaseDrive(continuing(path, yaw_now))
+        yaws = np.array([drive.at(t)[2] for t in np.arange(0.0, drive.duration, 0.02)])
+        assert abs(yaws[0] - yaw_now) < 1e-9
+        assert np.abs(np.diff(yaws)).max() <= MAX_TURN_RATE * 0.02 * 1.01
+        assert abs(yaws[-1] - yaw_now - (3.95 - np.pi)) < 1e-3  # the same turn, from here
+
+
 def test_the_ik_from_a_moved_base_is_the_ik_at_home_moved() -> None:
     base = Stand(1.2, -0.88, np.pi / 2, "right").pose
     local = side_grasp_pose(np.array([0.55, -0.1, 0.95]), 0.0, np.radians(20))

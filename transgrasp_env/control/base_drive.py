@@ -65,6 +65,15 @@ def segment_duration(a: tuple[float, float, float], b: tuple[float, float, float
     return need
 
 
+def continuing(path: list[tuple[float, float, float]], yaw_now: float
+               ) -> list[tuple[float, float, float]]:
+    """`path` with its yaws shifted by whole turns so that it starts at the yaw joint's
+    value `yaw_now`: a heading of π and of −π is one heading, but as servo commands they
+    are a turn apart, and the base would spin round to go from one to the other."""
+    turns = round((yaw_now - path[0][2]) / (2 * math.pi))
+    return [(x, y, yaw + 2 * math.pi * turns) for x, y, yaw in path]
+
+
 class BaseDrive:
     """The base's commanded pose over time along a path of world (x, y, yaw) waypoints."""
 

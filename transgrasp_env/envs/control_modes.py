@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from transgrasp_env.control import ArmIK, GraspSequence, Gripper, look_at
 from transgrasp_env.control.base_drive import (MAX_ACCELERATION, MAX_SPEED, MAX_TURN_ACCELERATION,
-                                               MAX_TURN_RATE, BaseDrive)
+                                               MAX_TURN_RATE, BaseDrive, continuing)
 from transgrasp_env.control.base_planner import path_length
 from transgrasp_env.control.stand_choice import executor_choice
 from transgrasp_env.envs.grasp_action import grasp_pose_from_action
@@ -92,6 +92,7 @@ class ControlMode(ABC):
             self.head_actuators = np.array([model.actuator(j.removesuffix("_joint")).id
                                             for j in HEAD_JOINTS])
             self.base_body = model.body(BASE_BODY).id
+            self.base_yaw_qpos = int(model.joint(BASE_JOINTS[2]).qposadr[0])
         self.gripper.command(model, sim.data, self.max_opening)
 
     @abstractmethod
@@ -281,7 +282,7 @@ class GraspPose(ControlMode):
         """Drives the base along `path`, then turns the head onto `look_point`; counts the
         control steps on which the robot touched the table."""
         model, data = sim.scene.model, sim.data
-        drive = BaseDrive(list(path))
+        drive = BaseDrive(continuing(list(path), float(data.qpos[self.base_yaw_qpos])))
         steps = int(np.ceil(drive.duration / sim.control_dt))
         touching, head = 0, None
         for k in range(1, steps + 1 + int(np.ceil(HEAD_TURN_TIME / sim.control_dt))):
