@@ -30,7 +30,8 @@ from transgrasp_env.scene import PlacedObject, Table
 TABLE_THICKNESS = 0.03  # m: the perceived top's thickness for the IK's clearance box
 TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inliers reach (the
 # Kinect loses a few readings along its edges); larger, and a plan made on it no longer
-# moves the arm as the env's execution on the real table does
+# moves the arm as the env's execution on the real table does. Plans are checked with the
+# front edge this much either way (`plan_grasp`'s table tolerance).
 EXCLUSION_PX = 5  # px round a recognised object's silhouette that are its own
 REMEMBERED_MARGIN = 0.03  # m: an obstacle remembered this near the target is the target
 IMAGE_BORDER_PX = 3  # px: a hull point this near the image's bottom row is where the view ends
@@ -211,7 +212,7 @@ class PerceptionGraspPolicy:
                               distance=target.distance, definition=definitions[target.model])
         return plan_with_stands(table, np.asarray(observation["base_pose"], float),
                                 observation["joint_pos"], placed, target.world_from_object,
-                                others, self.arm, self.base_motion)
+                                others, self.arm, self.base_motion, TABLE_MARGIN)
 
 
 def _union(a: Table | None, b: Table) -> Table:

@@ -137,6 +137,110 @@ def test_a_way_in_the_waypoint_chain_misses_is_still_walked(ik, monkeypatch) -> 
                                         table.height + 0.2) is None
 
 
+def test_where_the_walks_get_stuck_the_plan_moves_the_torso_or_swings_in(ik, monkeypatch) -> None:
+    """Fallbacks of the way in, each a whole plan that ends where the grasp says: the slow
+    stages move the torso where the arm alone falls short, and the transit swings in joint
+    space into the grasp's posture where every walked one ends in another."""
+    from transgrasp_env.control import grasp_planner
+    from transgrasp_env.objects import Grasp
+
+    table = Table()
+    grasp = Grasp(name="body", height=0.1, opening=0.08)
+    pose = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(20))
+    walk = grasp_planner.track_path
+
+    def held_torso_stuck(ik_, q, poses, speed, move_torso, *args, **kwargs):
+        if speed == grasp_planner.APPROACH_SPEED and not move_torso:
+            return None
+        return walk(ik_, q, poses, speed, move_torso, *args, **kwargs)
+
+    def check(plan) -> None:
+        assert plan is not None
+        for path, goal in ((plan.transit, plan.pre_grasp), (plan.approach, plan.grasp_pose),
+                           (plan.lift_path, plan.lift)):
+            position, orientation = pose_error(ik.tool_pose(path[-1]), goal)
+            assert position <= POSITION_TOLERANCE and orientation <= ORIENTATION_TOLERANCE
+        assert ik.clearance_used(plan.transit[0]) <= 1  # starts out where the arm stands
+        steps = np.abs(np.diff(np.array(plan.transit), axis=0)).max()
+        assert steps < 0.1  # rad a control step: a motion, not a jump
+
+    with monkeypatch.context() as patch:
+        patch.setattr(grasp_planner, "track_path", held_torso_stuck)
+        check(grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                           table.height + 0.2))
+    with monkeypatch.context() as patch:
+        patch.setattr(grasp_planner, "_transit", lambda *args: None)
+        swung = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                             table.height + 0.2)
+        check(swung)
+        np.testing.assert_allclose(swung.transit[0], home_configuration(), atol=0.1)
+
+
+def test_a_way_over_that_sags_below_its_line_is_refused(ik) -> None:
+    from transgrasp_env.control.grasp_planner import TRANSIT_DIP, TRANSIT_SPEED, _dips
+
+    table = Table()
+    a, b = np.array([0.55, -0.3, table.height + 0.35]), np.array([0.6, 0.0, table.height + 0.3])
+    start = ik.solve(home_configuration(), side_grasp_pose(a, 0.0)).q
+    above = side_grasp_pose(b, 0.0)
+    steps = int(np.ceil(np.linalg.norm(b - ik.tool_pose(start)[:3, 3]) / (TRANSIT_SPEED * ik.dt)))
+
+    def walk(sag: float) -> tuple[np.ndarray, ...]:
+        q, path = start, []
+        for s in np.arange(1, steps + 1) / steps:
+            point = a + (b - a) * s - [0, 0, sag * np.sin(np.pi * s)]
+            q = ik.solve(q, side_grasp_pose(point, 0.0)).q
+            path.append(q)
+        return tuple(path)
+
+    assert not _dips(ik, start, walk(0.0), above)
+    assert not _dips(ik, start, walk(TRANSIT_DIP / 2), above)
+    assert _dips(ik, start, walk(2 * TRANSIT_DIP), above)
+
+
+def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_tolerance(
+        monkeypatch) -> None:
+    """A perceived table's front edge is known to a centimetre: the plan must be one the
+    env's IK carries out with the edge that much either way; and the caller's `accept`
+    test passes over a candidate to the next."""
+    from transgrasp_env.control import grasp_planner
+    from transgrasp_env.scene import PlacedObject
+
+    monkeypatch.setattr(grasp_planner, "YAW_OFFSETS", np.radians([0, 15, -15]))
+    monkeypatch.setattr(grasp_planner, "PITCHES", np.radians([0, 20]))
+    table = Table()
+    beaker = load_object("beaker_250ml")
+    pose = np.eye(4)
+    pose[:3, 3] = [0.6, -0.2, table.height]
+    target = PlacedObject(name="b", kind=beaker.name, optical_class=beaker.optical_class,
+                          pose=pose, distance=0.6, definition=beaker)
+    ik = ArmIK("right", table)
+    plan = grasp_planner.plan_grasp(ik, home_configuration(), target, pose, [])
+    assert isinstance(plan, grasp_planner.GraspPlan)
+    first = (plan.yaw, plan.pitch)
+    later = grasp_planner.plan_grasp(ik, home_configuration(), target, pose, [],
+                                     accept=lambda p: (p.yaw, p.pitch) != first)
+    assert isinstance(later, grasp_planner.GraspPlan) and (later.yaw, later.pitch) != first
+    refused = grasp_planner.plan_grasp(ik, home_configuration(), target, pose, [],
+                                       accept=lambda p: False)
+    assert isinstance(refused, grasp_planner.PlanFailure) and refused.reason == "blocked"
+
+    executor_plan = grasp_planner.executor_plan
+    fronts = []
+
+    def only_the_true_table(executor, *args):
+        fronts.append(executor.table.front)
+        return executor_plan(executor, *args) if executor.table.front == table.front else None
+
+    monkeypatch.setattr(grasp_planner, "executor_plan", only_the_true_table)
+    assert isinstance(grasp_planner.plan_grasp(ik, home_configuration(), target, pose, []),
+                      grasp_planner.GraspPlan)
+    edge = grasp_planner.plan_grasp(ik, home_configuration(), target, pose, [],
+                                    table_tolerance=0.01)
+    assert isinstance(edge, grasp_planner.PlanFailure) and edge.reason == "unreachable"
+    assert {0.29, 0.30} <= {round(f, 3) for f in fronts}  # the edge nearer is tried
+
+
 def test_poses_between_two_poses_run_straight_and_slerp() -> None:
     from scipy.spatial.transform import Rotation, Slerp
 
@@ -165,6 +269,74 @@ def test_the_corridor_rises_with_the_approach_and_ends_at_the_fingertips() -> No
     beyond = Obstacle(0.72, 0.0, 0.035, 1.10)  # just past the fingertips, not in their way
     beside = Obstacle(0.6, 0.11, 0.035, 1.10)  # against the open finger
     assert corridor_conflicts(grasp, 0.0, 0.08, [beyond, beside]) == [1]
+
+
+def test_the_palm_box_bounds_the_pr2_palm() -> None:
+    """The planner's palm box is the palm mesh's extent in the tool frame."""
+    from transgrasp_env.control.grasp_planner import PALM_BOX
+    from transgrasp_env.pr2.names import tool_frame
+
+    model = arm_model("right")
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    site = model.site(tool_frame("right")).id
+    palm = next(g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+                and model.mesh(model.geom_dataid[g]).name == "gripper_palm"
+                and model.body(model.geom_bodyid[g]).name == "r_wrist_roll_link")
+    mesh = model.geom_dataid[palm]
+    vertices = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh]
+                               + model.mesh_vertnum[mesh]]
+    world = vertices @ data.geom_xmat[palm].reshape(3, 3).T + data.geom_xpos[palm]
+    local = (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+    np.testing.assert_allclose(local.min(0), [low for low, _ in PALM_BOX], atol=1e-3)
+    np.testing.assert_allclose(local.max(0), [high for _, high in PALM_BOX], atol=1e-3)
+
+
+def test_a_steep_approach_low_on_a_short_glass_puts_the_palm_on_its_rim() -> None:
+    from transgrasp_env.control.grasp_planner import palm_clear
+
+    beaker = load_object("beaker_250ml").profile  # Ø 70 × 95 mm
+    foot = np.array([0.6, 0.0, 0.75])
+    def clear(height: float, pitch_deg: float) -> bool:
+        return palm_clear(side_grasp_pose(foot + [0, 0, height], 0.0, np.radians(pitch_deg)),
+                          foot, beaker)
+    assert clear(0.05, 0) and clear(0.05, 20)  # the palm stops outside the wall
+    assert not clear(0.05, 60)  # comes down on the rim
+    assert clear(0.065, 60) and clear(0.065, 80)  # higher up, it passes over it
+
+
+def test_a_path_the_ik_slides_off_is_not_tracked(ik) -> None:
+    """Held off by a clearance, the IK can stray sideways from the straight line and settle
+    onto the end pose after it: with a `deviation` bound that path is refused."""
+    from transgrasp_env.control.grasp_planner import track_path
+
+    table = Table()
+    start = ik.solve(home_configuration(), side_grasp_pose(
+        np.array([0.55, -0.2, table.height + 0.1]), 0.0)).q
+    a = ik.tool_pose(start)
+    b = a.copy()
+    b[0, 3] += 0.08
+
+    class Straying:  # the IK, aiming 1 cm to the side of each pose on the way
+        dt = ik.dt
+
+        def __init__(self) -> None:
+            self.steps = 0
+
+        def step(self, q, pose, move_torso):
+            self.steps += 1
+            aside = pose.copy()
+            aside[1, 3] += 0.01 if self.steps < 40 else 0.0
+            return ik.step(q, aside, move_torso)
+
+        def tool_pose(self, q=None):
+            return ik.tool_pose(q)
+
+    straight = track_path(ik, start, [a, b], 0.04, False, keep_clear=False, deviation=0.004)
+    assert straight is not None
+    assert track_path(Straying(), start, [a, b], 0.04, False, keep_clear=False) is not None
+    assert track_path(Straying(), start, [a, b], 0.04, False, keep_clear=False,
+                      deviation=0.004) is None
 
 
 def test_joint_velocity_limits_are_the_urdfs(ik) -> None:

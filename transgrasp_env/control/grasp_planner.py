@@ -5,12 +5,15 @@ horizontally across the axis, so the free choices are the approach direction aro
 axis and how far the approach tilts down from horizontal. Candidates start level and
 straight from the arm's shoulder and fan out; the first whose corridor — fingers, wrist
 and forearm behind the grasp point, a strip that rises with a tilted approach and so
-passes over shorter neighbours — is clear of the other objects and whose pre-grasp, grasp
-and lift the IK reaches within tolerance, every configuration clear, is chosen.
+passes over shorter neighbours — is clear of the other objects, whose palm stays off the
+glass itself, and whose pre-grasp, grasp and lift the IK reaches within tolerance on the
+straight line in, every configuration clear, is chosen.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -18,9 +21,9 @@ import numpy as np
 
 from transgrasp_env.control.arm_model import Obstacle
 from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK
-from transgrasp_env.objects import Grasp
+from transgrasp_env.objects import Grasp, Profile
 from transgrasp_env.poses import interpolate_poses, pose_error
-from transgrasp_env.scene import PlacedObject
+from transgrasp_env.scene import PlacedObject, Table
 
 PRE_GRASP_BACKOFF = 0.10  # m back along the approach
 LIFT_HEIGHT = 0.15  # m
@@ -41,6 +44,16 @@ APPROACH_SPEED = 0.04  # m/s into the grasp and up with the object: the arm lags
 # and the slower it goes the less it cuts the corner (a pad can clip a thin test tube)
 SETTLE_STEPS = 60  # extra IK steps allowed at a path's end to converge onto its last pose
 CLEARANCE_SLACK = 0.8  # a planned motion may use up to this share of each clearance, no more
+APPROACH_DEVIATION = 0.004  # m the tool may stray from the straight line into the grasp: the
+# IK, held off the table by its clearance limits, can slide sideways and settle in at the end
+DESCENT_DEVIATION = 0.01  # m, from the way down onto the pre-grasp, which ends by the glass
+TRANSIT_DIP = 0.02  # m the tool may sag below the straight line of its way over
+
+
+# the PR2 palm's collision mesh, bounds in the tool frame (x forward along the approach):
+# it must not come down on the target (a steep approach of a short glass puts it on the rim)
+PALM_BOX = ((-0.151, -0.055), (-0.05, 0.05), (-0.024, 0.024))  # m
+TARGET_CLEARANCE = 0.005  # m the palm keeps from the target itself
 
 
 @dataclass(frozen=True)
@@ -116,16 +129,36 @@ def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
     return conflicts
 
 
+def palm_clear(grasp_pose: np.ndarray, foot: np.ndarray, profile: Profile) -> bool:
+    """Whether the palm, with the tool at `grasp_pose`, stays `TARGET_CLEARANCE` outside the
+    upright target standing at `foot` (world) with `profile` (the fingers straddle the glass;
+    the palm must not touch it)."""
+    local = np.stack(np.meshgrid(*(np.linspace(low, high, 5) for low, high in PALM_BOX),
+                                 indexing="ij"), -1).reshape(-1, 3)
+    points = local @ grasp_pose[:3, :3].T + grasp_pose[:3, 3]
+    rz = profile.array()
+    height = points[:, 2] - foot[2]
+    radius = np.interp(height, rz[:, 1], rz[:, 0])
+    inside = ((np.hypot(points[:, 0] - foot[0], points[:, 1] - foot[1])
+               < radius + TARGET_CLEARANCE) & (height < profile.height + TARGET_CLEARANCE))
+    return not inside.any()
+
+
 def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: float,
-               move_torso: bool, keep_clear: bool = True) -> tuple[np.ndarray, ...] | None:
+               move_torso: bool, keep_clear: bool = True, deviation: float = np.inf
+               ) -> tuple[np.ndarray, ...] | None:
     """The IK's configurations, one per control step, walking the tool through `poses` at
-    `speed` and settling on the last within 1 mm / 1°; None if it does not get there, or
-    (`keep_clear`) if it passes closer to the table or an obstacle than the plan allows."""
+    `speed` and settling on the last within 1 mm / 1°; None if it does not get there, if
+    the tool strays more than `deviation` (m) from the path on the way, or (`keep_clear`)
+    if it passes closer to the table or an obstacle than the plan allows."""
     trajectory, q = [], np.array(q_start, dtype=float)
     for a, b in zip(poses, poses[1:]):
         steps = max(1, int(np.ceil(np.linalg.norm(b[:3, 3] - a[:3, 3]) / (speed * ik.dt))))
         for pose in interpolate_poses(a, b, np.arange(1, steps + 1) / steps):
             q = ik.step(q, pose, move_torso)
+            if np.isfinite(deviation) and \
+                    np.linalg.norm(ik.tool_pose(q)[:3, 3] - pose[:3, 3]) > deviation:
+                return None
             trajectory.append(q)
     for _ in range(SETTLE_STEPS):
         position, orientation = pose_error(ik.tool_pose(q), poses[-1])
@@ -152,15 +185,18 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     that high over the pre-grasp to the grasp, lower (in `ABOVE_STEP` steps): first at the
     highest whose waypoints the IK reaches each from the last one's solution, then, where
     that path is not walked through, at each height from the top — the path is what
-    counts, and solving waypoint after waypoint is only the quick test (the arm ends its
-    transit in another posture; a centimetre of table edge more or less changes which
-    heights a walk gets through). A planner keeps every path clear (`keep_clear`); an executor of a commanded
-    grasp only tracks it (what it touches, it touches)."""
+    counts, and solving waypoint after waypoint is only the quick test (a centimetre of
+    table edge more or less changes which heights a walk gets through). Where every walk
+    ends in a posture the arm cannot go on from, the transit swings in joint space into the
+    posture the grasp is solved in. The slow stages hold the torso, or move it where the
+    arm alone falls short. A planner keeps every path clear (`keep_clear`); an executor of
+    a commanded grasp only tracks it (what it touches, it touches)."""
     pre_grasp = grasp_pose.copy()
     pre_grasp[:3, 3] -= PRE_GRASP_BACKOFF * grasp_pose[:3, 0]
     lift = grasp_pose.copy()
     lift[2, 3] += LIFT_HEIGHT
-    if not ik.solve(q_start, grasp_pose, True).reached:
+    reached = ik.solve(q_start, grasp_pose, True)
+    if not reached.reached:
         return None  # the grasp itself is out of reach: no way in will help
     highest = max(pre_grasp[2, 3], tallest + SAFE_ABOVE_OBJECTS)
     aboves = []
@@ -176,25 +212,78 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                              keep_clear)
         if plan is not None:
             return plan
+    # every walk ended in a posture the arm cannot go on from: swing into the grasp's, high
+    transit = _transit_to_posture(ik, q_start, reached.q, aboves[0], pre_grasp)
+    if transit is not None:
+        return _tracked_plan(ik, q_start, target, grasp, (aboves[0], pre_grasp, grasp_pose, lift),
+                             keep_clear, transit)
     return None
 
 
+def _transit(ik: ArmIK, q_start: np.ndarray, above: np.ndarray, pre_grasp: np.ndarray,
+             keep_clear: bool) -> tuple[np.ndarray, ...] | None:
+    """Over to above the pre-grasp, settling there, then down onto it, on the line: the way
+    down ends beside the glass, and a corner cut there sweeps the fingers over its top."""
+    over = track_path(ik, q_start, [ik.tool_pose(q_start), above], TRANSIT_SPEED, True,
+                      keep_clear)
+    if over is None or _dips(ik, q_start, over, above):
+        return None
+    down = track_path(ik, over[-1], [above, pre_grasp], TRANSIT_SPEED, True, keep_clear,
+                      DESCENT_DEVIATION)
+    return None if down is None else over + down
+
+
+def _dips(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: np.ndarray
+          ) -> bool:
+    """Whether the tool, on its way over from `q_start` to `above` (at `TRANSIT_SPEED`,
+    then settling), drops more than `TRANSIT_DIP` below the straight line between them:
+    the IK's way over can sag far off it, under the height it was planned at and through
+    the glass it goes for."""
+    start = ik.tool_pose(q_start)[:3, 3]
+    steps = max(1, int(np.ceil(np.linalg.norm(above[:3, 3] - start) / (TRANSIT_SPEED * ik.dt))))
+    share = np.minimum(np.arange(1, len(path) + 1) / steps, 1.0)
+    heights = np.array([ik.tool_pose(q)[2, 3] for q in path])
+    return bool(np.any(heights < start[2] + (above[2, 3] - start[2]) * share - TRANSIT_DIP))
+
+
+def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
+                        above: np.ndarray, pre_grasp: np.ndarray
+                        ) -> tuple[np.ndarray, ...] | None:
+    """A transit that ends in the posture the grasp is reached in: straight in joint space
+    to above the pre-grasp as solved from the grasp's solution, then down to the
+    pre-grasp; None where the IK misses either, or the swing passes too close to the table
+    or an obstacle (in joint space nothing holds the arm off them) or dips (`_dips`)."""
+    pre = ik.solve(q_grasp, pre_grasp, False)
+    if not pre.reached:
+        return None
+    over = ik.solve(pre.q, above, False)
+    if not over.reached:
+        return None
+    swing = _joint_space_path(ik, q_start, above, True, over.q, TRANSIT_SPEED)
+    if swing is None or _dips(ik, q_start, swing, above):
+        return None
+    down = track_path(ik, swing[-1], [above, pre_grasp], TRANSIT_SPEED, False, False,
+                      DESCENT_DEVIATION)
+    return None if down is None else swing + down
+
+
 def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
-                  waypoints: tuple[np.ndarray, ...], keep_clear: bool) -> GraspPlan | None:
-    """The plan walking the tool through above, pre-grasp, grasp and lift, or None where
-    the IK does not get there (or, `keep_clear`, comes too close)."""
+                  waypoints: tuple[np.ndarray, ...], keep_clear: bool,
+                  transit: tuple[np.ndarray, ...] | None = None) -> GraspPlan | None:
+    """The plan walking the tool through above, pre-grasp, grasp and lift (or from the end
+    of `transit`, made another way), or None where the IK does not get there (or,
+    `keep_clear`, comes too close)."""
     above, pre_grasp, grasp_pose, lift = waypoints
-    start = ik.tool_pose(q_start)
-    transit = track_path(ik, q_start, [start, above, pre_grasp], TRANSIT_SPEED, True,
-                         keep_clear)
+    if transit is None:
+        transit = _transit(ik, q_start, above, pre_grasp, keep_clear)
     if transit is None:
         return None
-    approach_path = track_path(ik, transit[-1], [pre_grasp, grasp_pose], APPROACH_SPEED, False,
-                               keep_clear)
+    approach_path = _held_or_moving_torso(ik, transit[-1], [pre_grasp, grasp_pose], keep_clear,
+                                          APPROACH_DEVIATION)
     if approach_path is None:
         return None
-    lift_path = track_path(ik, approach_path[-1], [grasp_pose, lift], APPROACH_SPEED, False,
-                           keep_clear)
+    lift_path = _held_or_moving_torso(ik, approach_path[-1], [grasp_pose, lift], keep_clear) \
+        or _joint_space_path(ik, approach_path[-1], lift, keep_clear)
     if lift_path is None:
         return None
     approach = grasp_pose[:3, 0]
@@ -202,6 +291,36 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                      pitch=float(-np.arcsin(np.clip(approach[2], -1, 1))), above=above,
                      pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift, transit=transit,
                      approach=approach_path, lift_path=lift_path)
+
+
+def _held_or_moving_torso(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray],
+                          keep_clear: bool, deviation: float = np.inf
+                          ) -> tuple[np.ndarray, ...] | None:
+    """A slow stage (into the grasp, up with the glass) with the torso held, or, where the
+    arm alone does not get there from the height the transit left the torso at, with it."""
+    for move_torso in (False, True):
+        path = track_path(ik, q_start, poses, APPROACH_SPEED, move_torso, keep_clear, deviation)
+        if path is not None:
+            return path
+    return None
+
+
+def _joint_space_path(ik: ArmIK, q_start: np.ndarray, goal: np.ndarray, keep_clear: bool,
+                      q_goal: np.ndarray | None = None, speed: float = APPROACH_SPEED
+                      ) -> tuple[np.ndarray, ...] | None:
+    """Straight in joint space to `q_goal` (default: the IK's solution for `goal`), timed
+    by the tool's straight-line travel at `speed`: up with the glass where tracking the
+    line up gets stuck short of it. None where it is not reached or (`keep_clear`) passes
+    too close."""
+    if q_goal is None:
+        solution = ik.solve(q_start, goal, True)
+        if not solution.reached:
+            return None
+        q_goal = solution.q
+    travel = np.linalg.norm(goal[:3, 3] - ik.tool_pose(q_start)[:3, 3])
+    steps = max(1, int(np.ceil(travel / (speed * ik.dt))))
+    path = [q_start + (q_goal - q_start) * k / steps for k in range(1, steps + 1)]
+    return tuple(path) if not keep_clear or keeps_clear(ik, path) else None
 
 
 def _solves_chain(ik: ArmIK, q: np.ndarray, poses) -> bool:
@@ -224,18 +343,26 @@ def executor_plan(executor: ArmIK, q_start: np.ndarray, target: str, grasp: Gras
 
 
 def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose: np.ndarray,
-               others: list[Obstacle]) -> GraspPlan | PlanFailure:
+               others: list[Obstacle], table_tolerance: float = 0.0,
+               accept: Callable[[GraspPlan], bool] | None = None) -> GraspPlan | PlanFailure:
     """The first reachable, clear grasp of `target` (at `target_pose`) from IK
     configuration `q_start`, or why there is none.
 
     Each candidate's motion is the one a commanded grasp is executed with
     (`executor_plan`); it is taken when every configuration of it keeps half of `ik`'s
-    clearances from the table and from `others` (`ik`'s obstacles)."""
+    clearances from the table and from `others` (`ik`'s obstacles), and — for a table
+    known to `table_tolerance` (m) — the executor reaches it too with the table's front
+    edge that much nearer and farther (near the edge, a centimetre of it changes which
+    motions the executor's IK gets through), and `accept` takes it (the caller's test that
+    the env would carry it out as planned)."""
     shoulder = ik.shoulder_position(q_start)
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
     executor = ArmIK(ik.side, ik.table, (), ik.dt, ik.base_pose)
-    corridor_blocked, motion_blocked, unreachable = 0, 0, 0
+    edges = [ArmIK(ik.side, _front_moved(ik.table, shift), (), ik.dt, ik.base_pose)
+             for shift in (-table_tolerance, table_tolerance) if table_tolerance > 0]
+    profile = target.definition.profile
+    corridor_blocked, palm_blocked, motion_blocked, unreachable = 0, 0, 0, 0
     candidates = [(grasp, pitch, offset) for grasp in target.definition.grasps
                   for pitch in PITCHES for offset in YAW_OFFSETS]
     for grasp, pitch, offset in candidates:
@@ -244,12 +371,20 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
         if corridor_conflicts(point, yaw, grasp.opening, others, float(pitch)):
             corridor_blocked += 1
             continue
-        plan = executor_plan(executor, q_start, target.name, grasp,
-                             side_grasp_pose(point, yaw, float(pitch)))
+        pose = side_grasp_pose(point, yaw, float(pitch))
+        if not palm_clear(pose, position, profile):
+            palm_blocked += 1
+            continue
+        plan = executor_plan(executor, q_start, target.name, grasp, pose)
         if plan is None:
             unreachable += 1
-        elif all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
-                                                            plan.lift_path)):
+        elif not all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
+                                                                plan.lift_path)):
+            motion_blocked += 1
+        elif not all(executor_plan(edge, q_start, target.name, grasp, pose) is not None
+                     for edge in edges):
+            unreachable += 1
+        elif accept is None or accept(plan):
             return plan
         else:
             motion_blocked += 1
@@ -257,8 +392,14 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
         return PlanFailure(target.name, "unreachable",
                            f"IK misses 1 mm / 1° for all {unreachable} clear approaches")
     return PlanFailure(target.name, "blocked",
-                       f"{corridor_blocked} approaches pass through other objects, the arm "
+                       f"{corridor_blocked} approaches pass through other objects, the palm "
+                       f"would come down on the glass itself on {palm_blocked}, the arm "
                        f"would touch them on {motion_blocked}, {unreachable} out of reach")
+
+
+def _front_moved(table: Table, shift: float) -> Table:
+    """`table` with its front edge `shift` (m) farther from the robot, its back edge kept."""
+    return dataclasses.replace(table, front=table.front + shift, depth=table.depth - shift)
 
 
 def other_objects(data: mujoco.MjData, objects: tuple[PlacedObject, ...], target: str

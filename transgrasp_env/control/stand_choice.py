@@ -103,10 +103,12 @@ def executor_choice(table: Table, base_pose: np.ndarray, q_robot: np.ndarray, ta
 
 def plan_with_stands(table: Table, base_pose: np.ndarray, q_robot: np.ndarray,
                      target: PlacedObject, target_pose: np.ndarray, others: list[Obstacle],
-                     arm: str = "right", base_motion: bool = False) -> Choice | PlanFailure:
+                     arm: str = "right", base_motion: bool = False,
+                     table_tolerance: float = 0.0) -> Choice | PlanFailure:
     """The first reachable grasp of `target` clear of `others` (world), from here or, with
     `base_motion`, from a stand along the table; one the env's `executor_choice` carries out
-    from the same place with the same arm (or, if it would pick another, one still clear)."""
+    from the same place with the same arm (or, if it would pick another, one still clear).
+    `table_tolerance`: how well the table's front edge is known (`plan_grasp`)."""
     places: list[tuple[Stand | None, np.ndarray, tuple]] = [(None, base_pose, ())]
     if base_motion:
         places += [(s, s.pose, p) for s, p in stands_by_travel(table, base_pose,
@@ -115,19 +117,29 @@ def plan_with_stands(table: Table, base_pose: np.ndarray, q_robot: np.ndarray,
     for stand, pose, path in places:
         for side in _arm_order(arms_for(arm), table, pose, q_robot, target_pose[:3, 3]):
             ik = ArmIK(side, table, others, base_pose=pose)
-            plan = plan_grasp(ik, ik.from_robot(q_robot), target, target_pose, others)
+            executed: list[Choice] = []
+
+            def as_planned(plan: GraspPlan, stand=stand, side=side, executed=executed) -> bool:
+                """Whether the env, given this grasp, stands and moves as planned (or its
+                motion is still clear)."""
+                if arm != "auto" and not base_motion:
+                    return True
+                choice = executor_choice(table, base_pose, q_robot, target.name, plan.grasp,
+                                         plan.grasp_pose, arm, base_motion)
+                if choice is None or not ((choice.side, choice.stand) == (side, stand)
+                                          or _clear(choice, table, others, base_pose)):
+                    return False
+                executed.append(choice)
+                return True
+
+            plan = plan_grasp(ik, ik.from_robot(q_robot), target, target_pose, others,
+                              table_tolerance, as_planned)
             if isinstance(plan, PlanFailure):
                 failures.append(plan)
                 continue
-            if arm != "auto" and not base_motion:
-                return Choice(stand, side, plan, path)
-            executed = executor_choice(table, base_pose, q_robot, target.name, plan.grasp,
-                                       plan.grasp_pose, arm, base_motion)
-            if executed is None:
-                continue
-            if (executed.side, executed.stand) == (side, stand) or _clear(
-                    executed, table, others, base_pose):
-                return Choice(executed.stand, executed.side, executed.plan, executed.path)
+            if executed:
+                return executed[-1]
+            return Choice(stand, side, plan, path)
     blocked = [f for f in failures if f.reason == "blocked"]
     reason = "blocked" if blocked else "unreachable"
     where = f"from here and {len(places) - 1} stands" if base_motion else "from here"
