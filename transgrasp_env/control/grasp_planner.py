@@ -47,7 +47,9 @@ CLEARANCE_SLACK = 0.8  # a planned motion may use up to this share of each clear
 APPROACH_DEVIATION = 0.004  # m the tool may stray from the straight line into the grasp: the
 # IK, held off the table by its clearance limits, can slide sideways and settle in at the end
 DESCENT_DEVIATION = 0.01  # m, from the way down onto the pre-grasp, which ends by the glass
-TRANSIT_DIP = 0.02  # m the tool may sag below the straight line of its way over
+TRANSIT_DIP = 0.06  # m the tool may sag below the straight line of its way over (the line
+# comes in SAFE_ABOVE_OBJECTS over the tallest glass: 2 cm over it) ...
+NEAR_THE_GLASS = 0.12  # m ... where it passes this close to the glass's axis
 
 
 # the PR2 palm's collision mesh, bounds in the tool frame (x forward along the approach):
@@ -236,14 +238,18 @@ def _transit(ik: ArmIK, q_start: np.ndarray, above: np.ndarray, pre_grasp: np.nd
 def _dips(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: np.ndarray
           ) -> bool:
     """Whether the tool, on its way over from `q_start` to `above` (at `TRANSIT_SPEED`,
-    then settling), drops more than `TRANSIT_DIP` below the straight line between them:
-    the IK's way over can sag far off it, under the height it was planned at and through
-    the glass it goes for."""
+    then settling), drops more than `TRANSIT_DIP` below the straight line between them
+    within `NEAR_THE_GLASS` of the glass (its axis is the grasp point, `PRE_GRASP_BACKOFF`
+    beyond `above` along the approach): the IK's way over can sag far off the line, and
+    there it passes through the glass it goes for. Elsewhere a sag is the arm's business."""
     start = ik.tool_pose(q_start)[:3, 3]
     steps = max(1, int(np.ceil(np.linalg.norm(above[:3, 3] - start) / (TRANSIT_SPEED * ik.dt))))
     share = np.minimum(np.arange(1, len(path) + 1) / steps, 1.0)
-    heights = np.array([ik.tool_pose(q)[2, 3] for q in path])
-    return bool(np.any(heights < start[2] + (above[2, 3] - start[2]) * share - TRANSIT_DIP))
+    tool = np.array([ik.tool_pose(q)[:3, 3] for q in path])
+    glass = above[:2, 3] + PRE_GRASP_BACKOFF * above[:2, 0]
+    near = np.hypot(*(tool[:, :2] - glass).T) < NEAR_THE_GLASS
+    line = start[2] + (above[2, 3] - start[2]) * share
+    return bool(np.any(near & (tool[:, 2] < line - TRANSIT_DIP)))
 
 
 def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
