@@ -176,26 +176,29 @@ def test_where_the_walks_get_stuck_the_plan_moves_the_torso_or_swings_in(ik, mon
         np.testing.assert_allclose(swung.transit[0], home_configuration(), atol=0.1)
 
 
-def test_a_way_over_that_sags_below_its_line_is_refused(ik) -> None:
+def test_a_way_over_that_sags_below_its_line_near_the_glass_is_refused(ik) -> None:
+    """Sagging far off the line matters where it passes the glass (the grasp point, the
+    backoff beyond `above`), not on the way there."""
     from transgrasp_env.control.grasp_planner import TRANSIT_DIP, TRANSIT_SPEED, _dips
 
     table = Table()
     a, b = np.array([0.55, -0.3, table.height + 0.35]), np.array([0.6, 0.0, table.height + 0.3])
     start = ik.solve(home_configuration(), side_grasp_pose(a, 0.0)).q
-    above = side_grasp_pose(b, 0.0)
+    above = side_grasp_pose(b, 0.0)  # the glass stands at (0.7, 0.0)
     steps = int(np.ceil(np.linalg.norm(b - ik.tool_pose(start)[:3, 3]) / (TRANSIT_SPEED * ik.dt)))
 
-    def walk(sag: float) -> tuple[np.ndarray, ...]:
+    def walk(sag: float, where: float) -> tuple[np.ndarray, ...]:
         q, path = start, []
         for s in np.arange(1, steps + 1) / steps:
-            point = a + (b - a) * s - [0, 0, sag * np.sin(np.pi * s)]
+            point = a + (b - a) * s - [0, 0, sag * np.exp(-((s - where) / 0.08) ** 2)]
             q = ik.solve(q, side_grasp_pose(point, 0.0)).q
             path.append(q)
         return tuple(path)
 
-    assert not _dips(ik, start, walk(0.0), above)
-    assert not _dips(ik, start, walk(TRANSIT_DIP / 2), above)
-    assert _dips(ik, start, walk(2 * TRANSIT_DIP), above)
+    assert not _dips(ik, start, walk(0.0, 0.9), above)
+    assert not _dips(ik, start, walk(TRANSIT_DIP / 2, 0.9), above)
+    assert not _dips(ik, start, walk(2 * TRANSIT_DIP, 0.3), above)  # 25 cm from the glass
+    assert _dips(ik, start, walk(2 * TRANSIT_DIP, 0.9), above)  # 11 cm from it
 
 
 def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_tolerance(
