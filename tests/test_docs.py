@@ -8,7 +8,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SETUP = "python3 -m venv .venv && .venv/bin/pip install -q '.[test]' && "
-COMMANDS = (SETUP + ".venv/bin/transgrasp demo --seed 0 --out runs/demo",
+COMMANDS = (SETUP + ".venv/bin/transgrasp demo --seed 1 --out runs/demo",
             SETUP + ".venv/bin/python -m pytest -q")
 
 
