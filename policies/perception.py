@@ -38,7 +38,10 @@ IMAGE_BORDER_PX = 3  # px: a hull point this near the image's bottom row is wher
 TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken this far over
 # the front of the base (a table top reaches over a PR2 standing at it)
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
-MAX_ACTIONS = 3  # grasp_pose actions an episode at most: a drive to look closer, a drive to
+MAX_LOOKS = 2  # drives to look again an episode at most: closer, then from another side
+NEW_SIDE = np.radians(60)  # a look from another side faces at least this far off the last
+SIDE_LOOK_SHIFTS = (0.0, 0.1, 0.2, 0.3)  # m the spot of such a look is moved towards its side
+MAX_ACTIONS = MAX_LOOKS + 2  # grasp_pose actions an episode at most: the looks, a drive to
 # a stand, the grasp
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
 
@@ -107,7 +110,8 @@ class PerceptionGraspPolicy:
         before (the base pose is exact), as a robot that has walked round the table does."""
         self._seen_obstacles: list[Obstacle] = []
         self._seen_table: Table | None = None
-        self._looked = False
+        self._seen_spots: list[tuple[float, float]] = []  # where it saw things on the table
+        self._looks = 0
         self.looking = False  # the last action drives closer to look, it grasps nothing
 
     def __call__(self, observation: dict, info: object = None) -> np.ndarray | None:
@@ -153,42 +157,75 @@ class PerceptionGraspPolicy:
                           _table(plane, world_from_camera, K, depth.shape, world_from_base))
 
     # ------------------------------------------------------------------ planning
-    def _look_closer(self, perception: Perception, observation: dict) -> Choice | None:
-        """Where the target was not found: a drive to the farthest thing on the table it
-        could not make out (a hole, a cluster of readings, another glass), from where the
-        head looks at it again. As a `grasp_pose` over it, out of reach from here, so that
-        the env drives there and turns the head onto it (it never grasps it). Once an
-        episode: a second look, from where the first took it, found nothing more on the
-        tuning seeds."""
+    def _look_again(self, perception: Perception, observation: dict) -> Choice | None:
+        """Where the target was not found: a drive to look again. The first look goes
+        closer to the farthest thing on the table it could not make out (a hole, a cluster
+        of readings, another glass); a later one, or a first with nothing far, looks at the
+        middle of all it has seen on the table from another side (`_look_from_another_side`)."""
         base = np.asarray(observation["base_pose"], dtype=float)
-        spots = [(o.x, o.y, o.top) for o in perception.obstacles]
-        spots += [tuple(o.world_from_object[:3, 3]) for o in perception.objects]
+        spots = [(o.x, o.y) for o in perception.obstacles]
+        spots += [tuple(o.world_from_object[:2, 3]) for o in perception.objects]
+        self._seen_spots += spots
         far = [p for p in spots if np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]) > LOOK_BEYOND]
-        if not far:
+        if self._looks == 0 and far:
+            x, y = max(far, key=lambda p: np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]))
+            towards = float(np.arctan2(y - base[1, 3], x - base[0, 3]))
+            # from the robot, else across a side or the back edge
+            return self._drive_to_look(perception, observation, [
+                ((x, y), yaw, False) for yaw in (towards, np.pi / 2, -np.pi / 2, np.pi)])
+        if not self._seen_spots:
             return None
-        x, y, _ = max(far, key=lambda p: np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]))
-        point = np.array([x, y, perception.table.height + LOOK_HEIGHT])
+        return self._look_from_another_side(perception, observation,
+                                            np.mean(self._seen_spots, axis=0))
+
+    def _look_from_another_side(self, perception: Perception, observation: dict,
+                                spot: np.ndarray) -> Choice | None:
+        """A drive to a stand facing the table from another side (at least `NEW_SIDE` off
+        the heading now) whose head looks at `spot`: glass hidden behind glass, or merged
+        with it in the image, stands apart seen across the line it was seen along. The
+        spot is moved along a table axis towards that side until only a stand there
+        reaches it (from here the env would grasp, not drive)."""
+        heading = _heading(np.asarray(observation["base_pose"], dtype=float))
+        x, y = spot
+        return self._drive_to_look(perception, observation, [
+            ((x - shift * np.cos(yaw), y - shift * np.sin(yaw)), yaw, True)
+            for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi)
+            if _turn(yaw, heading) >= NEW_SIDE for shift in SIDE_LOOK_SHIFTS])
+
+    def _drive_to_look(self, perception: Perception, observation: dict,
+                       looks: list[tuple[tuple[float, float], float, bool]]) -> Choice | None:
+        """The shortest of the drives the env would make, given a `grasp_pose` over each
+        ((x, y), approach yaw, must face another side) spot, out of reach from here: it
+        drives to the nearest stand that reaches it and turns the head onto it (the policy
+        never grasps there). For each yaw, the first spot that drives."""
+        base = np.asarray(observation["base_pose"], dtype=float)
         grasp = Grasp(name="look", height=LOOK_HEIGHT, opening=0.08)
-        towards = float(np.arctan2(y - base[1, 3], x - base[0, 3]))
-        choices = []  # come at it from the robot, else across a side or the back edge
-        for yaw in (towards, np.pi / 2, -np.pi / 2, np.pi):
+        choices: dict[float, Choice] = {}
+        for (x, y), yaw, new_side in looks:
+            if yaw in choices:
+                continue
+            point = np.array([x, y, perception.table.height + LOOK_HEIGHT])
             pose = side_grasp_pose(point, float(yaw), np.radians(40))
             choice = executor_choice(perception.table, base, observation["joint_pos"], "look",
                                      grasp, pose, self.arm, True)
-            if choice is not None and choice.stand is not None:  # else it would grasp there
-                choices.append(choice)
+            if choice is None or choice.stand is None:  # no stand, or it would grasp there
+                continue
+            if not new_side or _turn(_heading(choice.stand.pose), _heading(base)) >= NEW_SIDE:
+                choices[yaw] = choice
         if not choices:
             return None
-        self._looked = self.looking = True
-        return min(choices, key=lambda c: path_length(list(c.path)))
+        self._looks += 1
+        self.looking = True
+        return min(choices.values(), key=lambda c: path_length(list(c.path)))
 
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
         candidates = [o for o in perception.objects
                       if self.target == "nearest" or o.model == self.target]
         if not candidates or perception.table is None:
             found = ", ".join(o.model for o in perception.objects) or "no glass"
-            if self.base_motion and perception.table is not None and not self._looked:
-                look = self._look_closer(perception, observation)
+            if (self.base_motion and perception.table is not None
+                    and self._looks < MAX_LOOKS):
+                look = self._look_again(perception, observation)
                 if look is not None:
                     return look
             return PlanFailure(self.target, "not_detected", f"found {found}")
@@ -210,9 +247,24 @@ class PerceptionGraspPolicy:
         placed = PlacedObject(name=target.model, kind=target.model,
                               optical_class="glass", pose=target.world_from_object,
                               distance=target.distance, definition=definitions[target.model])
-        return plan_with_stands(table, np.asarray(observation["base_pose"], float),
-                                observation["joint_pos"], placed, target.world_from_object,
-                                others, self.arm, self.base_motion, TABLE_MARGIN)
+        choice = plan_with_stands(table, np.asarray(observation["base_pose"], float),
+                                  observation["joint_pos"], placed, target.world_from_object,
+                                  others, self.arm, self.base_motion, TABLE_MARGIN)
+        if (isinstance(choice, PlanFailure) and choice.reason == "blocked" and self.base_motion
+                and self._looks < MAX_LOOKS):  # its neighbours, seen from another side
+            look = self._look_from_another_side(perception, observation, position)
+            if look is not None:
+                return look
+        return choice
+
+
+def _heading(pose: np.ndarray) -> float:
+    return float(np.arctan2(pose[1, 0], pose[0, 0]))
+
+
+def _turn(a: float, b: float) -> float:
+    """The angle between two headings, in [0, π]."""
+    return abs(float(np.angle(np.exp(1j * (a - b)))))
 
 
 def _union(a: Table | None, b: Table) -> Table:

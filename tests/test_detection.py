@@ -423,6 +423,35 @@ def test_a_glass_hole_without_highlight_is_kept_only_when_a_model_fits_it() -> N
             assert kept[0].scores["unlit"] == 1.0 and kept[0].scores["model_fit"] >= 0.6
 
 
+def test_a_test_tube_broken_in_two_is_joined_when_its_upper_part_has_no_reading() -> None:
+    """A thin tube whose hole the readings through its middle break in two: the upper part
+    has no reading to see through, the lower is too short for any model. With
+    `join_unseen` the two are one candidate, fitted as the tube; without, neither passes."""
+    depth, _, _ = _plane_depth()
+    plane = _table()
+    tube = _standing(TUBE, 160, 200, plane)
+    rows = np.flatnonzero(tube.any(axis=1))
+    gap = (np.arange(240)[:, None] >= rows[0] + 0.45 * len(rows)) & \
+          (np.arange(240)[:, None] < rows[0] + 0.55 * len(rows))  # readings across its middle
+    lower = tube & (np.arange(240)[:, None] >= rows[0] + 0.55 * len(rows))
+    image = textured_background()
+    image[tube] = (185, 178, 175)  # the table through glass, a little dimmer
+    for part in (tube & ~gap & ~lower, lower):  # a glint on each part
+        r, c = np.nonzero(part)
+        image[r[len(r) // 2], c[len(c) // 2]] = 255
+    observed = depth.copy()
+    observed[tube & ~gap] = np.nan
+    islands = lower & (np.indices(lower.shape).sum(0) % 7 == 0)  # see-through, low part only
+    observed[islands] = depth[islands]
+    for join, found in ((True, True), (False, False)):
+        config = dataclasses.replace(CONFIG, join_unseen=join)
+        result = detect(image, observed, K, config=config, models=(BEAKER, TUBE))
+        kept = [c for c in result.candidates if _iou(c.mask, tube) > 0.6]
+        assert bool(kept) == found, join
+        if found:
+            assert kept[0].placement.model.name == "tube" and kept[0].scores["pieces"] == 2.0
+
+
 def test_detection_does_not_depend_on_opencvs_global_random_state() -> None:
     image = textured_background()
     depth = np.full((240, 320), 1.0, np.float32)

@@ -159,11 +159,13 @@ def test_each_grasp_setting_logs_to_its_own_file() -> None:
         "grasp_perceived_either_arm_base_motion"
 
 
-def test_a_target_not_found_sends_the_robot_to_look_closer_once() -> None:
+def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_side() -> None:
     """With base motion, a frame without the target is answered by a drive to look closer
-    at the farthest thing it could not make out; a second such frame, by `not_detected`."""
+    at the farthest thing it could not make out; a second such frame by a drive to a stand
+    facing the table from another side, looking at the middle of what it saw; a third, by
+    `not_detected`."""
     from perception.detection.detector import Detection
-    from policies.perception import Perception
+    from policies.perception import NEW_SIDE, SIDE_LOOK_SHIFTS, Perception, _heading, _turn
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
@@ -180,6 +182,14 @@ def test_a_target_not_found_sends_the_robot_to_look_closer_once() -> None:
     assert policy.looking and choice.stand is not None
     point = choice.plan.grasp_pose[:2, 3]
     np.testing.assert_allclose(point, [1.35, 0.45], atol=1e-9)  # the farthest from the robot
+    side = policy._plan(seen, observation)
+    assert policy.looking and side.stand is not None
+    start = np.asarray(observation["base_pose"], dtype=float)
+    assert _turn(_heading(side.stand.pose), _heading(start)) >= NEW_SIDE
+    middle = np.mean([(o.x, o.y) for o in spots], axis=0)
+    shift = middle - side.plan.grasp_pose[:2, 3]  # the spot moved along a table axis
+    assert min(abs(shift)) < 1e-9
+    assert np.isclose(np.linalg.norm(shift), SIDE_LOOK_SHIFTS).any()
     assert policy._plan(seen, observation).reason == "not_detected"
     policy.reset()
     assert policy._plan(seen, observation).stand is not None  # a new episode looks again

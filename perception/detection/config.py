@@ -49,6 +49,8 @@ class DetectionConfig:
     overlap_max_objects: int = 3  # ADDED: at most this many objects explain one silhouette
     overlap_min_separation: float = 0.8  # ADDED: their feet at least this much of the sum of
     # their widest radii apart (solid objects do not stand inside each other)
+    join_unseen: bool = True  # ADDED: a piece rejected only for want of a reading inside
+    # may join a stacked one that no model fits alone (a test tube broken in two)
     join_parts: bool = True  # ADDED: a silhouette no model fits joins the one above or below
     # it when one model explains both (a goblet's bowl and foot, its thin stem unseen)
 

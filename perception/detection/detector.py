@@ -167,6 +167,7 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     clock = time.perf_counter()
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
+    unseen: list[Candidate] = []  # passed all but the see-through test, for want of readings
     for index, cut in enumerate(cuts):
         if not cut.any():  # GrabCut may shrink a hole to nothing (the thesis's own seeding)
             rejected.append((_hole_candidate(lit[index]), "empty after GrabCut"))
@@ -200,6 +201,10 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
             accepted.append(candidate)
         else:
             rejected.append((candidate, reason))
+            if (config.join_unseen and plane is not None and reason.startswith("see-through")
+                    and count < config.min_see_through_readings
+                    and dark <= config.max_darkening and _stands_on(plane, cut, K)):
+                unseen.append(candidate)  # no reading inside: no evidence either way
     if config.join_touching:
         accepted = _joined_when_touching(accepted)
     timings["classification"] = time.perf_counter() - clock
@@ -208,7 +213,9 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
         clock = time.perf_counter()
         fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, config) for c in accepted]
         if config.join_parts:
-            accepted, fits = _joined_parts(accepted, fits, plane, K, models, config)
+            accepted, fits, joined = _joined_parts(accepted, fits, plane, K, models, config,
+                                                   unseen)
+            rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
         explained: list[Candidate] = []
         for candidate, fit in zip(accepted, fits):
             scores = dict(candidate.scores, model_fit=fit.iou)
@@ -231,35 +238,43 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
 
 
 def _joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K: np.ndarray,
-                  models: tuple[PoseModel, ...], config: DetectionConfig
-                  ) -> tuple[list[Candidate], list]:
+                  models: tuple[PoseModel, ...], config: DetectionConfig,
+                  unseen: Sequence[Candidate] = ()
+                  ) -> tuple[list[Candidate], list, list[Candidate]]:
     """A silhouette no known object fits, joined to the accepted one above or below it when
     one object explains the two together: the sensor can see a goblet's bowl and its foot
-    as holes but not the thin stem between them."""
-    candidates, fits = list(candidates), list(fits)
+    as holes but not the thin stem between them. It may also join one of `unseen` (pieces
+    rejected only for want of a reading to see through: a thin test tube's upper part,
+    its hole broken by the readings through its middle). Also returns the `unseen` pieces
+    it used."""
+    candidates, fits, spare, used = list(candidates), list(fits), list(unseen), []
     changed = True
     while changed:
         changed = False
         for i, fit in enumerate(fits):
             if fit.iou >= config.overlap_min_fit:
                 continue
-            for j in range(len(candidates)):
-                if j == i or not _stacked(candidates[i].bbox, candidates[j].bbox):
+            for j in range(len(candidates) + len(spare)):
+                other = candidates[j] if j < len(candidates) else spare[j - len(candidates)]
+                if j == i or not _stacked(candidates[i].bbox, other.bbox):
                     continue
-                union = candidates[i].mask | candidates[j].mask
-                joined = make_candidate(union, dict(candidates[j].scores,
-                                                    pieces=candidates[j].scores.get("pieces", 1.0)
-                                                    + 1.0))
+                union = candidates[i].mask | other.mask
+                base = candidates[j] if j < len(candidates) else candidates[i]
+                joined = make_candidate(union, dict(base.scores,
+                                                    pieces=base.scores.get("pieces", 1.0) + 1.0))
                 joined_fit = explain_silhouette(union, joined.bbox, plane, K, models, config)
                 if joined_fit.iou >= config.overlap_min_fit and len(joined_fit.pieces) == 1:
                     keep = [k for k in range(len(candidates)) if k not in (i, j)]
                     candidates = [candidates[k] for k in keep] + [joined]
                     fits = [fits[k] for k in keep] + [joined_fit]
+                    if any(other is c for c in spare):
+                        spare = [c for c in spare if c is not other]
+                        used.append(other)
                     changed = True
                     break
             if changed:
                 break
-    return candidates, fits
+    return candidates, fits, used
 
 
 def _stacked(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
