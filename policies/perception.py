@@ -10,6 +10,7 @@ The table it keeps clear of is the plane it fitted. It never reads `info`.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -21,7 +22,7 @@ from perception.detection import Detection, TablePlane
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
 from transgrasp_env.control.base_planner import BASE_HALF_WIDTH, path_length
-from transgrasp_env.control.grasp_planner import side_grasp_pose
+from transgrasp_env.control.grasp_planner import front_moved, side_grasp_pose
 from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choice, plan_with_stands
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
@@ -40,7 +41,11 @@ TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
 MAX_LOOKS = 2  # drives to look again an episode at most: closer, then from another side
 NEW_SIDE = np.radians(60)  # a look from another side faces at least this far off the last
-SIDE_LOOK_SHIFTS = (0.0, 0.1, 0.2, 0.3)  # m the spot of such a look is moved towards its side
+SIDE_LOOK_SHIFTS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # m a look from another side moves its spot
+LOOK_TABLE_TOLERANCE = 0.02  # m: a look must be out of reach from here with the table's
+# front edge this much nearer or farther (else the env, on the real table, grasps there)
+UNSEEN_BACK = 0.5  # m: and reached from a stand with the back edge this much farther (the
+# view often ends before it: the perceived table is short; its sides are symmetric, seen)
 MAX_ACTIONS = MAX_LOOKS + 2  # grasp_pose actions an episode at most: the looks, a drive to
 # a stand, the grasp
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
@@ -210,6 +215,14 @@ class PerceptionGraspPolicy:
                                      grasp, pose, self.arm, True)
             if choice is None or choice.stand is None:  # no stand, or it would grasp there
                 continue
+            if any(executor_choice(front_moved(perception.table, shift), base,
+                                   observation["joint_pos"], "look", grasp, pose, self.arm)
+                   for shift in (-LOOK_TABLE_TOLERANCE, LOOK_TABLE_TOLERANCE)):
+                continue  # on the real table, an arm might reach it from here: no drive
+            deeper = executor_choice(_deeper(perception.table), base, observation["joint_pos"],
+                                     "look", grasp, pose, self.arm, True)
+            if deeper is None or deeper.stand is None:
+                continue  # the back edge may lie farther than it saw: no stand might reach it
             if not new_side or _turn(_heading(choice.stand.pose), _heading(base)) >= NEW_SIDE:
                 choices[yaw] = choice
         if not choices:
@@ -265,6 +278,11 @@ def _heading(pose: np.ndarray) -> float:
 def _turn(a: float, b: float) -> float:
     """The angle between two headings, in [0, π]."""
     return abs(float(np.angle(np.exp(1j * (a - b)))))
+
+
+def _deeper(table: Table) -> Table:
+    """`table` with its back edge `UNSEEN_BACK` farther away."""
+    return dataclasses.replace(table, depth=table.depth + UNSEEN_BACK)
 
 
 def _union(a: Table | None, b: Table) -> Table:

@@ -193,3 +193,34 @@ def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_sid
     assert policy._plan(seen, observation).reason == "not_detected"
     policy.reset()
     assert policy._plan(seen, observation).stand is not None  # a new episode looks again
+
+
+def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() -> None:
+    """The view often ends before the table's back edge. A look planned on such a short
+    table must still be one the env answers by driving on the real table (not by a grasp
+    from here that its IK misses): checked with the back edge farther and the front edge
+    ±2 cm."""
+    from perception.detection.detector import Detection
+    from policies.perception import Perception
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.control.stand_choice import executor_choice
+    from transgrasp_env.objects import Grasp
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    base = np.asarray(observation["base_pose"], dtype=float)
+    for spots in ([(0.6, 0.0), (0.62, 0.1)], [(0.9, 0.3), (1.0, -0.2), (0.7, 0.0)]):
+        seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}),
+                          objects=(), obstacles=tuple(Obstacle(x, y, 0.04, 0.9) for x, y in spots),
+                          table=Table(depth=0.8))  # the real one is 1.2 m deep
+        policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+        policy._looks = 1  # nothing far: it looks from another side
+        look = policy._plan(seen, observation)
+        assert policy.looking, spots
+        real = executor_choice(Table(), base, observation["joint_pos"], "look",
+                               Grasp(name="look", height=0.08, opening=0.08),
+                               look.plan.grasp_pose, "auto", True)
+        assert real is not None and real.stand is not None, spots

@@ -365,7 +365,7 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
     executor = ArmIK(ik.side, ik.table, (), ik.dt, ik.base_pose)
-    edges = [ArmIK(ik.side, _front_moved(ik.table, shift), (), ik.dt, ik.base_pose)
+    edges = [ArmIK(ik.side, front_moved(ik.table, shift), (), ik.dt, ik.base_pose)
              for shift in (-table_tolerance, table_tolerance) if table_tolerance > 0]
     profile = target.definition.profile
     corridor_blocked, palm_blocked, motion_blocked, unreachable = 0, 0, 0, 0
@@ -403,7 +403,7 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
                        f"would touch them on {motion_blocked}, {unreachable} out of reach")
 
 
-def _front_moved(table: Table, shift: float) -> Table:
+def front_moved(table: Table, shift: float) -> Table:
     """`table` with its front edge `shift` (m) farther from the robot, its back edge kept."""
     return dataclasses.replace(table, front=table.front + shift, depth=table.depth - shift)
 
