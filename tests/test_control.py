@@ -15,6 +15,7 @@ from transgrasp_env.control import (MAX_OBSTACLES, ArmIK, Gripper, GraspSequence
                                     look_at, run_grasp)
 from transgrasp_env.control.arm_model import arm_model, home_configuration, obstacle_geom
 from transgrasp_env.control.grasp_planner import side_grasp_pose
+from transgrasp_env.control.grasp_sequence import OPEN_SLACK, Stage
 from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE
 from transgrasp_env.objects import ObjectDefinitionError, load_object
 from transgrasp_env.poses import pose_error, site_pose
@@ -199,6 +200,38 @@ def test_a_way_over_that_sags_below_its_line_near_the_glass_is_refused(ik) -> No
     assert not _dips(ik, start, walk(TRANSIT_DIP / 2, 0.9), above)
     assert not _dips(ik, start, walk(2 * TRANSIT_DIP, 0.3), above)  # 25 cm from the glass
     assert _dips(ik, start, walk(2 * TRANSIT_DIP, 0.9), above)  # 11 cm from it
+
+
+def test_the_way_over_keeps_a_wider_clearance_from_the_other_objects() -> None:
+    """The arm lags its command on the way over: a path that skims an object's top by the
+    gripper's tight clearance (kept clear by `keeps_clear`) is refused all the same, and
+    taken once the object is a little shorter."""
+    from transgrasp_env.control.grasp_planner import (OVER_CLEARANCE, keeps_clear, motion_clear,
+                                                      plan_waypoints)
+    from transgrasp_env.objects import Grasp
+
+    table = Table()
+    grasp = Grasp(name="body", height=0.1, opening=0.08)
+    pose = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(20))
+    plan = plan_waypoints(ArmIK(), home_configuration(), "x", grasp, pose, table.height + 0.2)
+    over = plan.transit[:len(plan.transit) - plan.descent]
+    x, y, _ = ArmIK().tool_pose(over[len(over) // 2])[:3, 3]
+
+    def standing_under(gap: float) -> ArmIK:
+        """An IK with a thin cylinder under the way over, as tall as leaves `gap` (m)
+        between it and the arm where the arm passes it closest (bisected on its top)."""
+        low, high = table.height + 0.01, table.height + 0.6
+        for _ in range(20):
+            top = (low + high) / 2
+            ik = ArmIK(obstacles=[Obstacle(float(x), float(y), 0.01, top)])
+            low, high = (top, high) if min(ik.obstacle_gap(q) for q in over) > gap else (low, top)
+        return ArmIK(obstacles=[Obstacle(float(x), float(y), 0.01, low)])
+
+    skimming = standing_under(OVER_CLEARANCE / 2)
+    assert all(keeps_clear(skimming, list(path)) for path in
+               (plan.transit, plan.approach, plan.lift_path))
+    assert not motion_clear(skimming, plan)
+    assert motion_clear(standing_under(2 * OVER_CLEARANCE), plan)
 
 
 def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_tolerance(
@@ -439,9 +472,27 @@ def _grasp(seed: int, target: str, **kwargs):
 @pytest.mark.parametrize("seed, target", [(301, "goblet_a"), (302, "graduated_cylinder_100ml"),
                                           (303, "test_tube_16x150")])
 def test_grasp_sequence_lifts_glass_without_breaking_or_knocking(seed, target) -> None:
+    """... with the gripper closed on the way over (as the IK's clearances see it) and open
+    before it goes in."""
     scene, data, start, _ = _grasp(seed, target)
-    outcome = run_grasp(scene, data, target)
+    gripper = Gripper(scene.model)
+    sequence = GraspSequence(scene, target)
+    substeps = round(sequence.control_dt / scene.model.opt.timestep)
+    openings: list[tuple[Stage, float]] = []
+    while not sequence.done:
+        sequence.update(data)
+        for _ in range(substeps):
+            mujoco.mj_step(scene.model, data)
+            sequence.monitor(data)
+        openings.append((sequence.outcome.stage, gripper.opening(data)))
+    outcome = sequence.outcome
     assert outcome.attempted, outcome.detail
+    plan = sequence.plan
+    over = len(plan.transit) - plan.descent
+    assert plan.descent > 0 and over > 20
+    assert max(o for _, o in openings[over // 2:over - 1]) < 0.005  # opens on the way down
+    first_in = next(o for stage, o in openings if stage is Stage.APPROACH)
+    assert first_in >= plan.grasp.opening - OPEN_SLACK
     assert outcome.success, f"{outcome.reason}: {outcome.detail}"
     assert not outcome.broken and outcome.peak_squeeze < scene.object(target).definition.break_force
     assert data.body(target).xpos[2] - scene.table.height >= 0.10

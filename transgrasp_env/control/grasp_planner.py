@@ -50,12 +50,18 @@ DESCENT_DEVIATION = 0.01  # m, from the way down onto the pre-grasp, which ends 
 TRANSIT_DIP = 0.06  # m the tool may sag below the straight line of its way over (the line
 # comes in SAFE_ABOVE_OBJECTS over the tallest glass: 2 cm over it) ...
 NEAR_THE_GLASS = 0.12  # m ... where it passes this close to the glass's axis
+OVER_CLEARANCE = 0.03  # m the arm and the gripper keep from every other object on the way
+# over: the arm lags its command there by centimetres, and a path that skims a glass's rim by
+# the gripper's tight clearance (kept for the way in beside the neighbours) knocks it over
 
 
 # the PR2 palm's collision mesh, bounds in the tool frame (x forward along the approach):
 # it must not come down on the target (a steep approach of a short glass puts it on the rim)
 PALM_BOX = ((-0.151, -0.055), (-0.05, 0.05), (-0.024, 0.024))  # m
 TARGET_CLEARANCE = 0.005  # m the palm keeps from the target itself
+
+
+Transit = tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]  # (way over, way down)
 
 
 @dataclass(frozen=True)
@@ -76,6 +82,10 @@ class GraspPlan:
     transit: tuple[np.ndarray, ...] = ()
     approach: tuple[np.ndarray, ...] = ()
     lift_path: tuple[np.ndarray, ...] = ()
+    # the last `descent` steps of `transit` are the way down onto the pre-grasp: the gripper
+    # opens there, over the corridor the grasp is checked clear in, and stays closed before —
+    # the clearances are kept by a closed gripper (the IK's), open fingers reach past them
+    descent: int = 0
 
     @property
     def waypoints(self) -> tuple[np.ndarray, ...]:
@@ -171,6 +181,15 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
     return None
 
 
+def motion_clear(ik: ArmIK, plan: GraspPlan) -> bool:
+    """Whether `plan`'s motion keeps the clearances of `ik` (its obstacles, its table) —
+    and, on the way over, `OVER_CLEARANCE` from every obstacle."""
+    over = plan.transit[:len(plan.transit) - plan.descent]
+    return (all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
+                                                         plan.lift_path))
+            and all(ik.obstacle_gap(q) >= OVER_CLEARANCE for q in over[::2] + over[-1:]))
+
+
 def keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
     """Whether every other configuration (and the last) keeps at least half of each of the
     IK's clearances."""
@@ -223,7 +242,7 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
 
 
 def _transit(ik: ArmIK, q_start: np.ndarray, above: np.ndarray, pre_grasp: np.ndarray,
-             keep_clear: bool) -> tuple[np.ndarray, ...] | None:
+             keep_clear: bool) -> Transit | None:
     """Over to above the pre-grasp, settling there, then down onto it, on the line: the way
     down ends beside the glass, and a corner cut there sweeps the fingers over its top."""
     over = track_path(ik, q_start, [ik.tool_pose(q_start), above], TRANSIT_SPEED, True,
@@ -232,7 +251,7 @@ def _transit(ik: ArmIK, q_start: np.ndarray, above: np.ndarray, pre_grasp: np.nd
         return None
     down = track_path(ik, over[-1], [above, pre_grasp], TRANSIT_SPEED, True, keep_clear,
                       DESCENT_DEVIATION)
-    return None if down is None else over + down
+    return None if down is None else (over, down)
 
 
 def _dips(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: np.ndarray
@@ -253,8 +272,7 @@ def _dips(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: n
 
 
 def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
-                        above: np.ndarray, pre_grasp: np.ndarray
-                        ) -> tuple[np.ndarray, ...] | None:
+                        above: np.ndarray, pre_grasp: np.ndarray) -> Transit | None:
     """A transit that ends in the posture the grasp is reached in: straight in joint space
     to above the pre-grasp as solved from the grasp's solution, then down to the
     pre-grasp; None where the IK misses either, or the swing passes too close to the table
@@ -270,12 +288,12 @@ def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
         return None
     down = track_path(ik, swing[-1], [above, pre_grasp], TRANSIT_SPEED, False, False,
                       DESCENT_DEVIATION)
-    return None if down is None else swing + down
+    return None if down is None else (swing, down)
 
 
 def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                   waypoints: tuple[np.ndarray, ...], keep_clear: bool,
-                  transit: tuple[np.ndarray, ...] | None = None) -> GraspPlan | None:
+                  transit: Transit | None = None) -> GraspPlan | None:
     """The plan walking the tool through above, pre-grasp, grasp and lift (or from the end
     of `transit`, made another way), or None where the IK does not get there (or,
     `keep_clear`, comes too close)."""
@@ -284,7 +302,8 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
         transit = _transit(ik, q_start, above, pre_grasp, keep_clear)
     if transit is None:
         return None
-    approach_path = _held_or_moving_torso(ik, transit[-1], [pre_grasp, grasp_pose], keep_clear,
+    over, down = transit
+    approach_path = _held_or_moving_torso(ik, down[-1], [pre_grasp, grasp_pose], keep_clear,
                                           APPROACH_DEVIATION)
     if approach_path is None:
         return None
@@ -295,8 +314,8 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     approach = grasp_pose[:3, 0]
     return GraspPlan(target=target, grasp=grasp, yaw=float(np.arctan2(approach[1], approach[0])),
                      pitch=float(-np.arcsin(np.clip(approach[2], -1, 1))), above=above,
-                     pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift, transit=transit,
-                     approach=approach_path, lift_path=lift_path)
+                     pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift, transit=over + down,
+                     approach=approach_path, lift_path=lift_path, descent=len(down))
 
 
 def _held_or_moving_torso(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray],
@@ -384,8 +403,7 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
         plan = executor_plan(executor, q_start, target.name, grasp, pose)
         if plan is None:
             unreachable += 1
-        elif not all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
-                                                                plan.lift_path)):
+        elif not motion_clear(ik, plan):
             motion_blocked += 1
         elif not all(executor_plan(edge, q_start, target.name, grasp, pose) is not None
                      for edge in edges):

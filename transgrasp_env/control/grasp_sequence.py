@@ -30,6 +30,7 @@ SQUEEZE = 15.0  # N: the gripper's max effort when closing on glass
 CLOSE_SPEED = 0.08  # m/s of pad travel: slow enough that the first pad to touch does not knock
 REACHED_POSITION = 0.005  # m and ...
 REACHED_ORIENTATION = np.radians(3.0)  # ... rad: a stage's pose counts as reached
+OPEN_SLACK = 0.003  # m: the gripper counts as open this short of its opening
 KNOCKED_TILT = np.radians(15.0)
 KNOCKED_SHIFT = 0.03  # m
 
@@ -129,7 +130,7 @@ class GraspSequence:
             return
         self.outcome.attempted = True
         self._trajectory = self.plan.transit
-        self.gripper.command(model, data, self.plan.grasp.opening)
+        self.gripper.command(model, data, 0.0)  # closed on the way over, as the IK sees it
 
     def _enter(self, stage: Stage, data: mujoco.MjData) -> None:
         self.outcome.stage = stage
@@ -156,6 +157,9 @@ class GraspSequence:
             if stage is not Stage.HOLD:
                 self._fail(reason, f"{stage.value} did not finish in {self._timeout(stage):.1f} s")
                 return
+        if stage is Stage.PRE_GRASP and self._stage_time >= \
+                (len(self._trajectory) - self.plan.descent) * self.control_dt:
+            self.gripper.command(self.scene.model, data, self.plan.grasp.opening)  # way down
         if stage is Stage.CLOSE:  # pads close at a steady speed, force-limited once blocked
             opening = max(self.plan.grasp.opening - CLOSE_SPEED * self._stage_time, 0.0)
             self.gripper.command(self.scene.model, data, opening, self.squeeze)
@@ -172,6 +176,8 @@ class GraspSequence:
                     Stage.LIFT: self.plan.lift}[stage]
             position, orientation = pose_error(site_pose(data, self.site), goal)
             walked = self._stage_time >= len(self._trajectory) * self.control_dt
+            if stage is Stage.PRE_GRASP:  # in with the gripper open
+                walked &= self.gripper.opening(data) >= self.plan.grasp.opening - OPEN_SLACK
             if walked and position <= REACHED_POSITION and orientation <= REACHED_ORIENTATION:
                 self._enter({Stage.PRE_GRASP: Stage.APPROACH, Stage.APPROACH: Stage.CLOSE,
                              Stage.LIFT: Stage.HOLD}[stage], data)

@@ -171,6 +171,20 @@ class ArmIK:
                 worst = max(worst, (keep - distance) / keep)
         return worst
 
+    def obstacle_gap(self, q: np.ndarray, within: float = 0.1) -> float:
+        """The smallest distance (m, at most `within`) from the arm or gripper at `q` to
+        any obstacle cylinder (padding included)."""
+        self.configuration.update(q)
+        table = self.model.geom(TABLE_GEOM).id
+        gap = within
+        fromto = np.empty(6)
+        for limit in self.clearance_limits:
+            for g1, g2 in limit.geom_id_pairs:
+                if table not in (g1, g2):
+                    gap = min(gap, mujoco.mj_geomDistance(self.model, self.configuration.data,
+                                                          g1, g2, within, fromto))
+        return gap
+
     def step(self, q: np.ndarray, target: np.ndarray, move_torso: bool = True) -> np.ndarray:
         """One control step from `q` toward `target` (world 4×4): the next configuration."""
         configuration = self.configuration

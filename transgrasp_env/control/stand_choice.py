@@ -17,7 +17,7 @@ import numpy as np
 
 from transgrasp_env.control.arm_model import Obstacle
 from transgrasp_env.control.base_planner import Stand, drive_path, path_length, standing_poses
-from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, keeps_clear,
+from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, motion_clear,
                                                   executor_plan, plan_grasp)
 from transgrasp_env.control.ik import ArmIK
 from transgrasp_env.objects import Grasp
@@ -152,9 +152,7 @@ def _clear(choice: Choice, table: Table, others: list[Obstacle], base_pose: np.n
     clearances from `others`."""
     pose = choice.stand.pose if choice.stand is not None else base_pose
     ik = ArmIK(choice.side, table, others, base_pose=pose)
-    plan = choice.plan
-    return all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
-                                                         plan.lift_path))
+    return motion_clear(ik, choice.plan)
 
 
 __all__ = ["ARMS", "Choice", "arms_for", "base_xy_yaw", "executor_choice", "plan_with_stands",
