@@ -89,7 +89,8 @@ class PerceptionGraspPolicy:
     that says why there is none (`not_detected`, `unreachable`, `blocked`). `arm` and
     `base_motion` as the env's: with `base_motion`, a target nothing reaches clear from here
     is planned from a stand along the table; the env drives there and the next call, on
-    the new view, perceives again and grasps (`last_choice.stand`: where it asked to go).
+    the new view, perceives again and grasps (`last_choice.stand`: where it asked to go) —
+    where the new view misses the target, where it was seen before.
     """
 
     def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
@@ -116,6 +117,7 @@ class PerceptionGraspPolicy:
         self._seen_obstacles: list[Obstacle] = []
         self._seen_table: Table | None = None
         self._seen_spots: list[tuple[float, float]] = []  # where it saw things on the table
+        self._driven_for: PerceivedObject | None = None  # the target it last drove to grasp
         self._looks = 0
         self.looking = False  # the last action drives closer to look, it grasps nothing
 
@@ -126,10 +128,13 @@ class PerceptionGraspPolicy:
         self.last_target = self.last_choice = None
         self.looking = False
         choice = self._plan(perception, observation)
+        self._driven_for = None
         if isinstance(choice, PlanFailure):
             self.last_plan = choice
             return None
         self.last_plan, self.last_choice = choice.plan, choice
+        if choice.stand is not None and not self.looking:
+            self._driven_for = self.last_target
         base_from_world = np.linalg.inv(np.asarray(observation["base_pose"], dtype=float))
         return grasp_pose_action(base_from_world @ choice.plan.grasp_pose,
                                  choice.plan.grasp.opening)
@@ -234,6 +239,10 @@ class PerceptionGraspPolicy:
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
         candidates = [o for o in perception.objects
                       if self.target == "nearest" or o.model == self.target]
+        if not candidates and self._driven_for is not None and perception.table is not None:
+            # it drove to grasp a target the new view misses (a thin tube seen side on,
+            # glass behind glass): the target stands where it was seen, the base pose is exact
+            candidates = [self._driven_for]
         if not candidates or perception.table is None:
             found = ", ".join(o.model for o in perception.objects) or "no glass"
             if (self.base_motion and perception.table is not None
@@ -243,15 +252,20 @@ class PerceptionGraspPolicy:
                     return look
             return PlanFailure(self.target, "not_detected", f"found {found}")
         target = self.last_target = min(candidates, key=lambda o: o.distance)
-        definitions = {o.model: load_object(o.model) for o in perception.objects}
+        definitions = {o.model: load_object(o.model) for o in (*perception.objects, target)}
         others = [_model_obstacle(o, definitions[o.model]) for o in perception.objects
                   if o is not target] + list(perception.obstacles)
         position = target.world_from_object[:2, 3]
         table = perception.table
         if self.base_motion:  # what earlier views showed, but the target itself
             clear = definitions[target.model].profile.max_radius + REMEMBERED_MARGIN
-            remembered = [o for o in self._seen_obstacles
-                          if np.hypot(o.x - position[0], o.y - position[1]) > clear + o.radius]
+
+            def apart(o: Obstacle) -> bool:
+                return bool(np.hypot(o.x - position[0], o.y - position[1]) > clear + o.radius)
+
+            remembered = [o for o in self._seen_obstacles if apart(o)]
+            if target is self._driven_for:  # what the new view made of the target instead
+                others = [o for o in others if apart(o)]
             self._seen_obstacles = others + remembered
             others = self._seen_obstacles
             table = self._seen_table = _union(self._seen_table, table)

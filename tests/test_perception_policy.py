@@ -224,3 +224,36 @@ def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() 
                                Grasp(name="look", height=0.08, opening=0.08),
                                look.plan.grasp_pose, "auto", True)
         assert real is not None and real.stand is not None, spots
+
+
+def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen(
+        monkeypatch) -> None:
+    """With base motion, the target it drove to grasp may be missed in the view from the
+    stand (a thin tube side on, glass behind glass): the robot grasps it where it saw it
+    (the base pose is exact), and what the new view made of it there is no obstacle."""
+    from perception.detection.detector import Detection
+    from policies.perception import Perception, PerceivedObject
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    pose = np.eye(4)
+    pose[:3, 3] = [1.15, 0.1, Table().height]  # beyond reach from the start
+    beaker = PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    from_the_stand = Perception(nothing, (), (Obstacle(1.15, 0.1, 0.05, 0.85),), Table())
+    views = [Perception(nothing, (beaker,), (), Table()), from_the_stand]
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    monkeypatch.setattr(policy, "perceive", lambda observation: views.pop(0))
+    assert policy(observation) is not None
+    assert policy.last_choice.stand is not None and not policy.looking  # drives to grasp
+    assert policy(observation) is not None and not policy.looking
+    assert policy.last_target is beaker
+    grasp_point = policy.last_plan.grasp_pose[:2, 3]
+    assert np.hypot(*(grasp_point - pose[:2, 3])) < 0.01
+    fresh = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    fresh._looks = 2  # no look left: the same view alone finds nothing
+    assert fresh._plan(from_the_stand, observation).reason == "not_detected"
