@@ -257,3 +257,39 @@ def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen
     fresh = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
     fresh._looks = 2  # no look left: the same view alone finds nothing
     assert fresh._plan(from_the_stand, observation).reason == "not_detected"
+
+
+def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:
+    """The policy may grasp an object an earlier view of the episode saw: the experiment
+    knows it as the target from that view, and measures its pose error in the world (the
+    base has moved since)."""
+    from types import SimpleNamespace
+
+    from transgrasp.experiments.grasp_eval import _act
+
+    world_from_base = np.eye(4)
+    world_from_base[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  # turned a quarter
+    world_from_base[:3, 3] = [0.8, 0.9, 0.0]
+    truth = np.eye(4)
+    truth[:3, 3] = [0.5, 0.1, 0.75]  # the target, in the base frame now
+    seen = np.eye(4)
+    seen[:3, 3] = (world_from_base @ truth)[:3, 3] + [0.003, 0.0, 0.0]
+    earlier = SimpleNamespace(world_from_object=seen)
+    object_ids = np.zeros((4, 4), int)
+    object_ids[:2] = 1
+    other = SimpleNamespace(model="goblet_a", distance=0.7, world_from_object=np.eye(4),
+                            estimate=SimpleNamespace(mask=object_ids == 1))
+
+    class Remembering(SimpleNamespace):
+        def __call__(self, observation: dict) -> np.ndarray:
+            return np.zeros(8)
+
+    policy = Remembering(last_plan=None, looking=False, last_target=earlier,
+                         last_perception=SimpleNamespace(objects=(other,)))
+    record: dict = {}
+    action, cause, chosen_right = _act(policy, {"base_pose": world_from_base},
+                                       {"object_ids": object_ids}, 0, truth, record,
+                                       {id(earlier): True})
+    assert action is not None and cause is None and chosen_right
+    assert record["perceived"] == [["goblet_a", 0.7, False]]
+    assert record["position_error"] == pytest.approx(0.003, abs=1e-6)

@@ -131,8 +131,10 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
         policy = PerceptionGraspPolicy(target=target, arm=config.arm,
                                        base_motion=config.base_motion)
     drives, contacts = 0, 0
+    owners: dict[int, bool] = {}  # whether each object perceived this episode is the target
     for _ in range(MAX_ACTIONS):
-        action, cause, chosen_right = _act(policy, observation, info, index, truth, record)
+        action, cause, chosen_right = _act(policy, observation, info, index, truth, record,
+                                           owners)
         if action is None:
             break
         observation, reward, terminated, truncated, info = env.step(action)
@@ -160,10 +162,12 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     return record
 
 
-def _act(policy, observation: dict, info: dict, index: int, truth: np.ndarray, record: dict
-         ) -> tuple[np.ndarray | None, str | None, bool]:
+def _act(policy, observation: dict, info: dict, index: int, truth: np.ndarray, record: dict,
+         owners: dict[int, bool]) -> tuple[np.ndarray | None, str | None, bool]:
     """The policy's action on this view, or None with the cause; whether the object it aims
-    at is the target. Notes what perception saw (the last view's) in `record`."""
+    at is the target (`owners`: that, for every object perceived in the episode so far — the
+    policy may aim at one an earlier view saw). Notes what perception saw (the last view's)
+    in `record`."""
     if isinstance(policy, OracleGraspPolicy):
         action = policy(observation, info)
         plan = policy.last_plan
@@ -173,19 +177,20 @@ def _act(policy, observation: dict, info: dict, index: int, truth: np.ndarray, r
     action = policy(observation)
     plan = policy.last_plan
     perceived = policy.last_perception.objects
-    owner = {id(o): _owner(o.estimate.mask, info["object_ids"]) for o in perceived}
-    record["perceived"] = [[o.model, round(o.distance, 3), owner[id(o)] == index]
-                           for o in perceived]
+    owners.update({id(o): _owner(o.estimate.mask, info["object_ids"]) == index
+                   for o in perceived})
+    record["perceived"] = [[o.model, round(o.distance, 3), owners[id(o)]] for o in perceived]
     if action is None:
-        seen = plan.reason == "not_detected" and any(owner[id(o)] == index for o in perceived)
+        seen = plan.reason == "not_detected" and any(owners[id(o)] for o in perceived)
         return None, "misrecognised" if seen else plan.reason, False
     if policy.looking:  # it drives closer to look again: nothing chosen yet
         return action, None, True
     grasped = policy.last_target
-    chosen_right = owner[id(grasped)] == index
-    if chosen_right:
+    chosen_right = owners[id(grasped)]
+    if chosen_right:  # in the world: an earlier view's object is in an earlier base frame
+        world_truth = np.asarray(observation["base_pose"], dtype=float) @ truth
         record["position_error"] = round(float(np.linalg.norm(
-            grasped.base_from_object[:3, 3] - truth[:3, 3])), 5)
+            grasped.world_from_object[:3, 3] - world_truth[:3, 3])), 5)
     return action, None, chosen_right
 
 
