@@ -4,8 +4,9 @@ Everything on the table shows in a Kinect frame either as readings above the tab
 (a white mug) or as no reading at all (glass, a black bottle, shiny steel). Each connected
 region of such pixels, over the table and outside the pixels handed in as already
 accounted for, becomes the cylinder that bounds it: its foot's front where the region's
-lowest pixel meets the table, as wide as the region, as tall as its top pixel reaches above
-the foot. Cylinders are in the camera frame, standing along the table's up.
+lowest pixel meets the table, as wide as the region, as tall as its top pixel's ray runs
+above the table at the axis (or `TOP_READ_BEHIND` behind the front, where the axis lies
+farther). Cylinders are in the camera frame, standing along the table's up.
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from perception.detection.table_plane import TablePlane
 SURFACE_HEIGHT = 0.02  # m: a reading this far above the table is on an object
 MIN_AREA_VGA = 80  # px at 640×480: smaller regions are noise
 OPENING = np.ones((3, 3), np.uint8)
+TOP_READ_BEHIND = 0.035  # m: the top pixel's ray is read at most this far behind the front (a
+# region the Kinect's shadow widens puts its axis too far back, where the ray runs too low)
 
 
 @dataclass(frozen=True)
@@ -64,13 +67,16 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
         front = _on_table(float(cols[rows >= bottom - 1].mean() + x), float(bottom + y), plane, K)
         if front is None:  # not standing on the table (the floor, beyond the table's edge)
             continue
-        radius = 0.5 * w * front[2] / K[0, 0]
         away = front - (front @ frame.up) * frame.up  # from the camera, along the table
-        foot = front + radius * away / np.linalg.norm(away)
+        away /= np.linalg.norm(away)
+        radius = 0.5 * w * front[2] / K[0, 0]
+        foot = front + radius * away
         top_ray = np.linalg.solve(K, np.array([x + 0.5 * w, float(y), 1.0]))
-        # the top pixel's ray where it passes the cylinder's axis (closest approach)
-        t = _closest_on_ray(top_ray, foot, frame.up)
-        height = float((t * top_ray - foot) @ frame.up)
+        # the top pixel's ray where it passes a vertical line behind the front: the axis,
+        # or nearer, where the ray runs higher (closest approach)
+        read_at = front + min(radius, TOP_READ_BEHIND) * away
+        t = _closest_on_ray(top_ray, read_at, frame.up)
+        height = float((t * top_ray - read_at) @ frame.up)
         cylinders.append(Cylinder(foot=foot, radius=float(radius), height=max(height, 0.01)))
     return cylinders
 

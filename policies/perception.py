@@ -49,6 +49,8 @@ UNSEEN_BACK = 0.5  # m: and reached from a stand with the back edge this much fa
 MAX_ACTIONS = MAX_LOOKS + 2  # grasp_pose actions an episode at most: the looks, a drive to
 # a stand, the grasp
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
+SAME_MATCH = 0.05  # score: objects recognised as the target model this near the best match
+# are equally it (the nearest is grasped); worse ones are other glass taken for it
 
 
 @dataclass(frozen=True)
@@ -76,21 +78,23 @@ class Perception:
     objects: tuple[PerceivedObject, ...]
     obstacles: tuple[Obstacle, ...]  # everything else on the table, world frame
     table: Table | None  # world frame
+    back_seen: bool = False  # the table's far edge (world +x) lies inside the view
 
 
 class PerceptionGraspPolicy:
     """Maps an `rgbd` observation of `TransGrasp/PR2GlassGrasp-v0` (`control_mode=
     "grasp_pose"`) to a `grasp_pose` action, or None when there is nothing it can grasp.
 
-    `target`: "nearest" recognised glass object, or a model name (the nearest object
-    recognised as it). `models`: the glass objects that may be on the table (names or
-    `PoseModel`s of library objects, whose taught grasps it uses). After each call
-    `last_perception` holds what it saw and `last_plan` the plan, or the `PlanFailure`
-    that says why there is none (`not_detected`, `unreachable`, `blocked`). `arm` and
-    `base_motion` as the env's: with `base_motion`, a target nothing reaches clear from here
-    is planned from a stand along the table; the env drives there and the next call, on
-    the new view, perceives again and grasps (`last_choice.stand`: where it asked to go) —
-    where the new view misses the target, where it was seen before.
+    `target`: "nearest" recognised glass object, or a model name (the object recognised as
+    it best: the nearest of those within `SAME_MATCH` of the best score). `models`: the
+    glass objects that may be on the table (names or `PoseModel`s of library objects, whose
+    taught grasps it uses). After each call `last_perception` holds what it saw and
+    `last_plan` the plan, or the `PlanFailure` that says why there is none (`not_detected`,
+    `unreachable`, `blocked`). `arm` and `base_motion` as the env's: with `base_motion`, a
+    target nothing reaches clear from here is planned from a stand along the table; the env
+    drives there and the next call, on the new view, perceives again and grasps
+    (`last_choice.stand`: where it asked to go) — where the new view misses the target,
+    where it was seen before.
     """
 
     def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
@@ -163,8 +167,8 @@ class PerceptionGraspPolicy:
         accounted = _grown(accounted, EXCLUSION_PX)
         clutter = occupied_cylinders(depth, K, plane, accounted)
         obstacles = tuple(_to_world(c, world_from_camera) for c in clutter)
-        return Perception(detection, objects, obstacles,
-                          _table(plane, world_from_camera, K, depth.shape, world_from_base))
+        table, back_seen = _table(plane, world_from_camera, K, depth.shape, world_from_base)
+        return Perception(detection, objects, obstacles, table, back_seen)
 
     # ------------------------------------------------------------------ planning
     def _look_again(self, perception: Perception, observation: dict) -> Choice | None:
@@ -224,10 +228,12 @@ class PerceptionGraspPolicy:
                                    observation["joint_pos"], "look", grasp, pose, self.arm)
                    for shift in (-LOOK_TABLE_TOLERANCE, LOOK_TABLE_TOLERANCE)):
                 continue  # on the real table, an arm might reach it from here: no drive
-            deeper = executor_choice(_deeper(perception.table), base, observation["joint_pos"],
-                                     "look", grasp, pose, self.arm, True)
-            if deeper is None or deeper.stand is None:
-                continue  # the back edge may lie farther than it saw: no stand might reach it
+            if not perception.back_seen:  # the back edge may lie farther than it saw
+                deeper = executor_choice(_deeper(perception.table), base,
+                                         observation["joint_pos"], "look", grasp, pose,
+                                         self.arm, True)
+                if deeper is None or deeper.stand is None:
+                    continue  # no stand might reach it there
             if not new_side or _turn(_heading(choice.stand.pose), _heading(base)) >= NEW_SIDE:
                 choices[yaw] = choice
         if not choices:
@@ -239,6 +245,9 @@ class PerceptionGraspPolicy:
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
         candidates = [o for o in perception.objects
                       if self.target == "nearest" or o.model == self.target]
+        if self.target != "nearest" and candidates:
+            best = max(o.score for o in candidates)
+            candidates = [o for o in candidates if o.score >= best - SAME_MATCH]
         if not candidates and self._driven_for is not None and perception.table is not None:
             # it drove to grasp a target the new view misses (a thin tube seen side on,
             # glass behind glass): the target stands where it was seen, the base pose is exact
@@ -326,10 +335,12 @@ def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:
 
 
 def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
-           image_shape: tuple[int, int], world_from_base: np.ndarray) -> Table | None:
+           image_shape: tuple[int, int], world_from_base: np.ndarray
+           ) -> tuple[Table | None, bool]:
     """The table as the plane fitted to it shows it: its height, and the box round its
     inlier hull grown by `TABLE_MARGIN` (symmetric about the axis the robot started on
-    before it, as `Table` is), in the world. Where the hull's front runs along the image's
+    before it, as `Table` is), in the world; and whether its far edge was in view (no hull
+    point there at the image's border). Where the hull's front runs along the image's
     bottom, the front edge lies out of view: facing the table, the robot takes it
     `TOP_OVER_BASE` over its base's front."""
     hull = plane.hull.reshape(-1, 2).astype(float)
@@ -338,7 +349,11 @@ def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
     in_world = points @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
     height = float(np.median(in_world[:, 2]))
     front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, 0.2)
-    rows = (points @ K.T)[:, 1] / points[:, 2]
+    pixels = (points @ K.T)[:, :2] / points[:, 2:]
+    rows = pixels[:, 1]
+    at_border = ((pixels < IMAGE_BORDER_PX)
+                 | (pixels > np.array(image_shape[::-1]) - 1 - IMAGE_BORDER_PX)).any(axis=1)
+    back_seen = not at_border[in_world[:, 0] >= in_world[:, 0].max() - 0.01].any()
     nearest = in_world[:, 0] <= in_world[:, 0].min() + 0.01
     facing = world_from_base[0, 0] > np.cos(np.radians(30))  # the base looks along +x
     if facing and np.any(rows[nearest] >= image_shape[0] - 1 - IMAGE_BORDER_PX):
@@ -347,5 +362,6 @@ def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
     depth = float(in_world[:, 0].max()) + TABLE_MARGIN - front
     width = 2.0 * (float(np.abs(in_world[:, 1]).max()) + TABLE_MARGIN)
     if depth <= 0 or width <= 0 or height <= 0:
-        return None
-    return Table(height=height, front=front, depth=depth, width=width, thickness=TABLE_THICKNESS)
+        return None, False
+    return (Table(height=height, front=front, depth=depth, width=width,
+                  thickness=TABLE_THICKNESS), back_seen)

@@ -110,7 +110,8 @@ def test_table_6_2_counts_every_placement_with_one_cause(tmp_path) -> None:
 def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     """The table box is the fitted plane's inlier hull; where the hull's front runs along
     the image's bottom row the front edge lies out of view, and the robot, facing the
-    table, takes it over the front of its own base."""
+    table, takes it over the front of its own base. A back edge along the image's top row
+    is not taken as seen."""
     from perception.detection import TablePlane
     from policies.perception import TABLE_MARGIN, TOP_OVER_BASE, _table
     from transgrasp_env.control.base_planner import BASE_HALF_WIDTH
@@ -126,25 +127,30 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     up = rotation.T @ [0, 0, 1.0]  # the table z = 0.75, in the camera frame
     normal, offset = up, -(up @ (rotation.T @ (np.array([0, 0, 0.75]) - origin)))
     basis = np.array([rotation.T @ [1.0, 0, 0], rotation.T @ [0, 1.0, 0]])
-    ray = np.linalg.inv(K) @ [319.5, 479.0, 1.0]  # the bottom row's centre
-    bottom = origin + rotation @ (ray * (0.6 / -(rotation @ ray)[2]))  # meets z = 0.75
+    def on_table(row: float) -> np.ndarray:  # where the image column's centre meets z = 0.75
+        ray = np.linalg.inv(K) @ [319.5, row, 1.0]
+        return origin + rotation @ (ray * (0.6 / -(rotation @ ray)[2]))
 
-    def table_from(near_x: float):
-        corners = np.array([[near_x, -0.3, 0.75], [near_x, 0.3, 0.75], [1.5, 0.7, 0.75],
-                            [1.5, -0.7, 0.75]])
+    bottom = on_table(479.0)
+
+    def table_from(near_x: float, far_x: float = 1.5):
+        corners = np.array([[near_x, -0.3, 0.75], [near_x, 0.3, 0.75], [far_x, 0.7, 0.75],
+                            [far_x, -0.7, 0.75]])
         in_camera = (corners - origin) @ rotation
         hull = ((in_camera + offset * normal) @ basis.T).astype(np.float32)
         plane = TablePlane(normal=normal, offset=float(offset), hull=hull, basis=basis,
                            inlier_count=1000)
         return _table(plane, world_from_camera, K, (480, 640), np.eye(4))
 
-    seen = table_from(bottom[0] + 0.1)
+    seen, back_seen = table_from(bottom[0] + 0.1)
+    assert back_seen
     assert seen.front == pytest.approx(bottom[0] + 0.1 - TABLE_MARGIN, abs=1e-6)
     assert seen.height == pytest.approx(0.75, abs=1e-6)
-    cut = table_from(bottom[0])  # the view ends on the table
+    cut, _ = table_from(bottom[0])  # the view ends on the table
     assert cut.front == pytest.approx(BASE_HALF_WIDTH - TOP_OVER_BASE, abs=1e-9)
     assert cut.front + cut.depth == pytest.approx(1.5 + TABLE_MARGIN, abs=1e-6)
     assert bottom[0] - TABLE_MARGIN > cut.front  # what it saw ends farther out than that
+    assert not table_from(bottom[0] + 0.1, on_table(0.0)[0])[1]  # it ends at the top row
 
 
 def test_each_grasp_setting_logs_to_its_own_file() -> None:
@@ -224,6 +230,58 @@ def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() 
                                Grasp(name="look", height=0.08, opening=0.08),
                                look.plan.grasp_pose, "auto", True)
         assert real is not None and real.stand is not None, spots
+
+
+def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(monkeypatch) -> None:
+    """A look from another side is planned against a deeper table only when the view may
+    have ended before the table's back edge; where it saw that edge, the table it saw."""
+    from perception.detection.detector import Detection
+    from policies import perception
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    deeper: list[Table] = []
+    monkeypatch.setattr(perception, "_deeper", lambda table: deeper.append(table) or table)
+    for back_seen in (False, True):
+        seen = perception.Perception(Detection(candidates=(), rejected=(), timings={}), (),
+                                     (Obstacle(1.1, 0.0, 0.04, 0.9),), Table(), back_seen)
+        policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+        policy._looks = 1  # it looks from another side
+        policy._plan(seen, observation)
+        assert policy.looking
+        assert bool(deeper) is not back_seen
+        deeper.clear()
+
+
+def test_the_target_is_the_best_match_of_its_model_not_other_glass_taken_for_it() -> None:
+    """Two objects recognised as the target model: one matching it far worse is other glass
+    taken for it and is passed over though nearer; two matching it equally well are both
+    it, and the nearer is grasped."""
+    from perception.detection.detector import Detection
+    from policies.perception import SAME_MATCH, Perception, PerceivedObject
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+
+    def beaker(x: float, y: float, score: float) -> PerceivedObject:
+        pose = np.eye(4)
+        pose[:3, 3] = [x, y, Table().height]
+        return PerceivedObject("beaker_250ml", pose, score, None, pose)
+
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    near, far = beaker(0.5, 0.15, 0.7), beaker(0.65, -0.15, 0.95)
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
+    policy._plan(Perception(nothing, (near, far), (), Table()), observation)
+    assert policy.last_target is far
+    alike = beaker(0.5, 0.15, 0.95 - SAME_MATCH / 2)
+    policy._plan(Perception(nothing, (alike, far), (), Table()), observation)
+    assert policy.last_target is alike
 
 
 def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen(

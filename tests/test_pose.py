@@ -217,3 +217,22 @@ def test_occupied_cylinders_bound_what_stands_on_the_table() -> None:
         assert radius * 0.7 < cylinder.radius < radius * 1.6
         assert height * 0.6 < cylinder.height < height * 1.5
     assert len(occupied_cylinders(depth, K, plane, accounted=hole)) == 1
+
+
+def test_a_shadow_widened_hole_is_not_taken_lower_than_it_stands() -> None:
+    """A dark object's hole merged with the Kinect's shadow beside it makes a region three
+    times as wide: its cylinder is wider and farther back, but its top still reaches the
+    object's (the arm passing over it must clear it)."""
+    from perception import occupied_cylinders
+
+    plane = _table()
+    depth = _table_depth(plane)
+    dark = _on_table(plane, 160, 190)
+    hole = _mask(BEAKER, dark)
+    shadow = hole.copy()
+    for shift in range(1, 2 * int(np.ptp(np.nonzero(hole.any(axis=0))[0])) + 1):
+        shadow[:, shift:] |= hole[:, :-shift]
+    depth[shadow] = np.nan
+    (found,) = occupied_cylinders(depth, K, plane)
+    assert found.radius > 2 * 0.035
+    assert found.height > 0.095
