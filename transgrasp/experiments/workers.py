@@ -84,6 +84,7 @@ def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
     todo = list(reversed(seeds))
     lock = threading.Lock()  # guards `todo` and `on_record`
     busy: dict[Connection, tuple[mp.process.BaseProcess, int]] = {}
+    started: list[mp.process.BaseProcess] = []
     lost: list[int] = []
     failure: list[BaseException] = []
     stop = threading.Event()
@@ -95,7 +96,10 @@ def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
     def hand_out(connection: Connection, process: mp.process.BaseProcess) -> bool:
         seed = next_seed()
         if seed is None:
-            connection.send(None)
+            try:
+                connection.send(None)
+            except OSError:  # stopped by the caller meanwhile
+                pass
             process.join()
             connection.close()
             return False
@@ -107,6 +111,8 @@ def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
         here, there = context.Pipe()
         process = context.Process(target=_serve, args=(evaluate, there), daemon=True)
         process.start()
+        with lock:
+            started.append(process)
         there.close()  # the worker holds the only other end: its death closes the pipe
         hand_out(here, process)
 
@@ -151,13 +157,21 @@ def _on_processes(evaluate: Callable[[int], dict], seeds: list[int], count: int,
         if failure:
             raise failure[0]
     finally:
+        # Once the helper runs, it alone closes pipes: a stopped worker's pipe reads as
+        # closed there, and two threads closing one pipe would close another's descriptor.
         stop.set()
-        for connection, (process, _) in list(busy.items()):
-            process.terminate()
-            process.join(timeout=5)
-            connection.close()
+        with lock:
+            workers_now = list(started)
+        for process in workers_now:
+            if process.is_alive():
+                process.terminate()
         if helper is not None:
-            helper.join(timeout=5)
+            helper.join(timeout=10)
+        if helper is None or not helper.is_alive():
+            for connection in list(busy):
+                connection.close()
+        for process in workers_now:
+            process.join(timeout=5)
     return lost
 
 
