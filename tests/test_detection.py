@@ -452,6 +452,29 @@ def test_a_test_tube_broken_in_two_is_joined_when_its_upper_part_has_no_reading(
             assert kept[0].placement.model.name == "tube" and kept[0].scores["pieces"] == 2.0
 
 
+def test_a_test_tube_all_hole_is_kept_only_when_a_model_fits_it_closely() -> None:
+    """A thin tube the sensor reads nowhere has no reading to see through: with models it
+    is kept when a known object fits it with IoU >= `unseen_min_fit`, and not when the
+    fit is asked to be closer than it is."""
+    depth, _, _ = _plane_depth()
+    plane = _table()
+    tube = _standing(TUBE, 160, 200, plane)
+    for shape, config, found in ((tube, CONFIG, True),
+                                 (tube, dataclasses.replace(CONFIG, unseen_min_fit=1.0), False)):
+        image = textured_background()
+        image[shape] = (185, 178, 175)  # the table through glass, a little dimmer
+        r, c = np.nonzero(shape)
+        image[r[len(r) // 2], c[len(c) // 2]] = 255  # a glint
+        observed = depth.copy()
+        observed[shape] = np.nan
+        result = detect(image, observed, K, config=config, models=(BEAKER, TUBE))
+        kept = [c for c in result.candidates if _iou(c.mask, shape) > 0.6]
+        assert bool(kept) == found
+        if found:
+            assert kept[0].placement.model.name == "tube" and kept[0].scores["unseen"] == 1.0
+            assert not detect(image, observed, K, config=config).candidates  # no evidence
+
+
 def test_detection_does_not_depend_on_opencvs_global_random_state() -> None:
     image = textured_background()
     depth = np.full((240, 320), 1.0, np.float32)

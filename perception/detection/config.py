@@ -51,6 +51,8 @@ class DetectionConfig:
     # their widest radii apart (solid objects do not stand inside each other)
     join_unseen: bool = True  # ADDED: a piece rejected only for want of a reading inside
     # may join a stacked one that no model fits alone (a test tube broken in two)
+    unseen_min_fit: float = 0.7  # ADDED: with models, a silhouette rejected only for want of
+    # a reading inside (a thin test tube, all hole) is kept when a known object fits it this well
     join_parts: bool = True  # ADDED: a silhouette no model fits joins the one above or below
     # it when one model explains both (a goblet's bowl and foot, its thin stem unseen)
 
@@ -125,7 +127,8 @@ class DetectionConfig:
         if self.overlap_fit_size < 8:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
-        for name in ("overlap_min_exclusive", "overlap_min_fit", "unlit_min_fit"):
+        for name in ("overlap_min_exclusive", "overlap_min_fit", "unlit_min_fit",
+                     "unseen_min_fit"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"DetectionConfig.{name} must be in 0..1, got "
                                  f"{getattr(self, name)}")

@@ -10,7 +10,9 @@ thesis   : depth holes -> (ADDED) opaque neighbours cut off each hole -> keep th
            objects) a silhouette no model fits is rejected, one that two overlapping
            objects explain better than one is split between them; a hole without
            highlight goes on when it is not dark, sees through to the table and fits a
-           model closely (it then skips the score, whose HL term it lacks).
+           model closely (it then skips the score, whose HL term it lacks); one with no
+           reading inside to see through (a thin tube, all hole) when a model fits it
+           closer still.
 lysenkov : depth holes -> keep those whose centroid lies over the table plane ->
            GrabCut (eroded / region / dilated seed); every survivor is accepted.
 """
@@ -201,7 +203,7 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
             accepted.append(candidate)
         else:
             rejected.append((candidate, reason))
-            if (config.join_unseen and plane is not None and reason.startswith("see-through")
+            if (plane is not None and reason.startswith("see-through")
                     and count < config.min_see_through_readings
                     and dark <= config.max_darkening and _stands_on(plane, cut, K)):
                 unseen.append(candidate)  # no reading inside: no evidence either way
@@ -214,8 +216,18 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
         fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, config) for c in accepted]
         if config.join_parts:
             accepted, fits, joined = _joined_parts(accepted, fits, plane, K, models, config,
-                                                   unseen)
-            rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
+                                                   unseen if config.join_unseen else ())
+            unseen = [c for c in unseen if not any(c is j for j in joined)]
+        else:
+            joined = []
+        for candidate in unseen:  # no reading inside, but a known glass object's shape
+            fit = explain_silhouette(candidate.mask, candidate.bbox, plane, K, models, config)
+            if fit.iou >= config.unseen_min_fit and len(fit.pieces) == 1:
+                accepted.append(make_candidate(candidate.mask, dict(candidate.scores,
+                                                                    unseen=1.0)))
+                fits.append(fit)
+                joined.append(candidate)
+        rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
         explained: list[Candidate] = []
         for candidate, fit in zip(accepted, fits):
             scores = dict(candidate.scores, model_fit=fit.iou)
