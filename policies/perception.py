@@ -22,7 +22,7 @@ from perception.detection import Detection, TablePlane
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
 from transgrasp_env.control.base_planner import BASE_HALF_WIDTH, path_length
-from transgrasp_env.control.grasp_planner import front_moved, side_grasp_pose
+from transgrasp_env.control.grasp_planner import edge_moved, side_grasp_pose
 from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choice, plan_with_stands
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
@@ -35,7 +35,10 @@ TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inlie
 # front edge this much either way (`plan_grasp`'s table tolerance).
 EXCLUSION_PX = 5  # px round a recognised object's silhouette that are its own
 REMEMBERED_MARGIN = 0.03  # m: an obstacle remembered this near the target is the target
-IMAGE_BORDER_PX = 3  # px: a hull point this near the image's bottom row is where the view ends
+IMAGE_BORDER_PX = 3  # px: a hull point this near the image's border is where the view ends
+FRONT_BORDER_PX = 10  # px: facing the table, its front edge this near the image's bottom row
+# may be where the view ends (a glass near the edge, or its shadow, cuts the fitted plane's
+# hull a few rows above the bottom)
 TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken this far over
 # the front of the base (a table top reaches over a PR2 standing at it)
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
@@ -119,7 +122,8 @@ class PerceptionGraspPolicy:
         remembers, within an episode, the obstacles and table it saw from where it stood
         before (the base pose is exact), as a robot that has walked round the table does."""
         self._seen_obstacles: list[Obstacle] = []
-        self._seen_table: Table | None = None
+        self._seen_table: Table | None = None  # the box covering every view of the table
+        self._back_seen = False  # whether one of those views showed its far edge
         self._seen_spots: list[tuple[float, float]] = []  # where it saw things on the table
         self._driven_for: PerceivedObject | None = None  # the target it last drove to grasp
         self._looks = 0
@@ -214,22 +218,23 @@ class PerceptionGraspPolicy:
         never grasps there). For each yaw, the first spot that drives."""
         base = np.asarray(observation["base_pose"], dtype=float)
         grasp = Grasp(name="look", height=LOOK_HEIGHT, opening=0.08)
+        table = self._seen_table  # a view from a side does not show the front edge
         choices: dict[float, Choice] = {}
         for (x, y), yaw, new_side in looks:
             if yaw in choices:
                 continue
-            point = np.array([x, y, perception.table.height + LOOK_HEIGHT])
+            point = np.array([x, y, table.height + LOOK_HEIGHT])
             pose = side_grasp_pose(point, float(yaw), np.radians(40))
-            choice = executor_choice(perception.table, base, observation["joint_pos"], "look",
+            choice = executor_choice(table, base, observation["joint_pos"], "look",
                                      grasp, pose, self.arm, True)
             if choice is None or choice.stand is None:  # no stand, or it would grasp there
                 continue
-            if any(executor_choice(front_moved(perception.table, shift), base,
+            if any(executor_choice(edge_moved(table, base, shift), base,
                                    observation["joint_pos"], "look", grasp, pose, self.arm)
                    for shift in (-LOOK_TABLE_TOLERANCE, LOOK_TABLE_TOLERANCE)):
                 continue  # on the real table, an arm might reach it from here: no drive
-            if not perception.back_seen:  # the back edge may lie farther than it saw
-                deeper = executor_choice(_deeper(perception.table), base,
+            if not self._back_seen:  # the back edge may lie farther than it saw
+                deeper = executor_choice(_deeper(table), base,
                                          observation["joint_pos"], "look", grasp, pose,
                                          self.arm, True)
                 if deeper is None or deeper.stand is None:
@@ -243,6 +248,9 @@ class PerceptionGraspPolicy:
         return min(choices.values(), key=lambda c: path_length(list(c.path)))
 
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
+        if self.base_motion and perception.table is not None:  # the table of every view
+            self._seen_table = _union(self._seen_table, perception.table)
+            self._back_seen = self._back_seen or perception.back_seen
         candidates = [o for o in perception.objects
                       if self.target == "nearest" or o.model == self.target]
         if self.target != "nearest" and candidates:
@@ -265,7 +273,7 @@ class PerceptionGraspPolicy:
         others = [_model_obstacle(o, definitions[o.model]) for o in perception.objects
                   if o is not target] + list(perception.obstacles)
         position = target.world_from_object[:2, 3]
-        table = perception.table
+        table = self._seen_table if self.base_motion else perception.table
         if self.base_motion:  # what earlier views showed, but the target itself
             clear = definitions[target.model].profile.max_radius + REMEMBERED_MARGIN
 
@@ -277,7 +285,6 @@ class PerceptionGraspPolicy:
                 others = [o for o in others if apart(o)]
             self._seen_obstacles = others + remembered
             others = self._seen_obstacles
-            table = self._seen_table = _union(self._seen_table, table)
         others = sorted(others, key=lambda o: np.hypot(o.x - position[0], o.y - position[1]))
         others = others[:MAX_OBSTACLES]  # the nearest ones are those a grasp can touch
         placed = PlacedObject(name=target.model, kind=target.model,
@@ -356,7 +363,7 @@ def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
     back_seen = not at_border[in_world[:, 0] >= in_world[:, 0].max() - 0.01].any()
     nearest = in_world[:, 0] <= in_world[:, 0].min() + 0.01
     facing = world_from_base[0, 0] > np.cos(np.radians(30))  # the base looks along +x
-    if facing and np.any(rows[nearest] >= image_shape[0] - 1 - IMAGE_BORDER_PX):
+    if facing and np.any(rows[nearest] >= image_shape[0] - 1 - FRONT_BORDER_PX):
         base_front = world_from_base[0, 3] + BASE_HALF_WIDTH / world_from_base[0, 0]
         front = min(front, float(base_front) - TOP_OVER_BASE)
     depth = float(in_world[:, 0].max()) + TABLE_MARGIN - front

@@ -277,6 +277,58 @@ def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_
     assert {0.29, 0.30} <= {round(f, 3) for f in fronts}  # the edge nearer is tried
 
 
+def test_a_perceived_table_is_checked_with_the_edge_the_base_faces_moved_and_its_height() -> None:
+    """Planned on a perceived table, a grasp must be reached with the edge the base faces
+    (front, back, or the sides from a side stand) a tolerance either way and the top a
+    fraction of a millimetre higher and lower; on a table known exactly, on it alone."""
+    from transgrasp_env.control.grasp_planner import HEIGHT_TOLERANCE, edge_moved, tables_within
+
+    table = Table()
+
+    def facing(yaw: float) -> np.ndarray:
+        pose = np.eye(4)
+        pose[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
+        return pose
+
+    front = edge_moved(table, facing(0.0), 0.01)
+    assert (front.front, front.front + front.depth) == pytest.approx((0.31, 1.5))
+    back = edge_moved(table, facing(np.pi), 0.01)
+    assert (back.front, back.depth, back.width) == pytest.approx((0.3, 1.19, 1.4))
+    side = edge_moved(table, facing(-np.pi / 2), -0.01)  # at the left edge, facing -y
+    assert (side.front, side.depth, side.width) == pytest.approx((0.3, 1.2, 1.42))
+    assert tables_within(table, facing(0.0), 0.0) == []
+    variants = tables_within(table, facing(np.pi / 2), 0.01)
+    assert sorted(t.width for t in variants) == pytest.approx([1.38, 1.4, 1.4, 1.42])
+    assert sorted(t.height for t in variants) == pytest.approx(
+        [0.75 - HEIGHT_TOLERANCE, 0.75, 0.75, 0.75 + HEIGHT_TOLERANCE])
+
+
+def test_where_the_arm_does_not_reach_the_full_lift_it_lifts_less(ik, monkeypatch) -> None:
+    """The lift rises `LIFT_HEIGHT`, or, where the arm does not get that high, a lower
+    `LOW_LIFT_HEIGHT` that still counts as lifted; a grasp that cannot be lifted that far
+    either is not planned."""
+    from transgrasp_env.control import grasp_planner
+    from transgrasp_env.control.grasp_success import LIFTED
+    from transgrasp_env.objects import Grasp
+
+    table = Table()
+    grasp = Grasp(name="body", height=0.1, opening=0.08)
+    pose = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(40))
+    full = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                        table.height + 0.2)
+    assert full.lift[2, 3] - pose[2, 3] == pytest.approx(grasp_planner.LIFT_HEIGHT)
+    monkeypatch.setattr(grasp_planner, "LIFT_HEIGHT", 2.0)  # out of any arm's reach
+    low = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                       table.height + 0.2)
+    assert low.lift[2, 3] - pose[2, 3] == pytest.approx(grasp_planner.LOW_LIFT_HEIGHT)
+    assert grasp_planner.LOW_LIFT_HEIGHT > LIFTED
+    position_error, orientation_error = pose_error(ik.tool_pose(low.lift_path[-1]), low.lift)
+    assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
+    monkeypatch.setattr(grasp_planner, "LOW_LIFT_HEIGHT", 2.0)
+    assert grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
+                                        table.height + 0.2) is None
+
+
 def test_poses_between_two_poses_run_straight_and_slerp() -> None:
     from scipy.spatial.transform import Rotation, Slerp
 

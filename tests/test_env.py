@@ -15,7 +15,7 @@ from gymnasium.utils.env_checker import check_env
 import transgrasp_env  # noqa: F401  (registers the env)
 from transgrasp_env import PR2_GLASS_GRASP_ID
 from transgrasp_env.envs import InvalidAction, PR2GlassGraspEnv, grasp_pose_action
-from transgrasp_env.envs.grasp_action import grasp_pose_from_action
+from transgrasp_env.grasp_action import grasp_pose_from_action
 
 SMALL = dict(width=80, height=60, render_width=80, render_height=60)
 
@@ -204,6 +204,22 @@ def test_grasp_pose_action_round_trips() -> None:
     back, opening = grasp_pose_from_action(grasp_pose_action(pose, 0.06))
     np.testing.assert_allclose(back, pose, atol=1e-6)
     assert opening == pytest.approx(0.06)
+
+
+def test_the_commanded_pose_is_the_one_the_env_executes() -> None:
+    """A planner checks the world pose the env will execute for a grasp it commands from
+    where the base stands: the action's float32 rounding included."""
+    from transgrasp_env.grasp_action import commanded_pose
+
+    base = np.eye(4)
+    base[:3, :3] = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]])  # facing +y
+    base[:3, 3] = [0.81234567, -0.9, 0.0]
+    pose = np.eye(4)
+    pose[:3, 3] = [0.7123456789, -0.1, 0.8512345678]
+    commanded = commanded_pose(pose, base)
+    local, _ = grasp_pose_from_action(grasp_pose_action(np.linalg.inv(base) @ pose, 0.0))
+    np.testing.assert_array_equal(commanded, base @ local)
+    assert 0 < np.abs(commanded - pose).max() < 1e-6  # rounded, by a hair
 
 
 def test_render_modes_and_close_free_the_renderers() -> None:

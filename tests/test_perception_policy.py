@@ -113,7 +113,7 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     table, takes it over the front of its own base. A back edge along the image's top row
     is not taken as seen."""
     from perception.detection import TablePlane
-    from policies.perception import TABLE_MARGIN, TOP_OVER_BASE, _table
+    from policies.perception import FRONT_BORDER_PX, TABLE_MARGIN, TOP_OVER_BASE, _table
     from transgrasp_env.control.base_planner import BASE_HALF_WIDTH
 
     K = np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]])
@@ -148,6 +148,8 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     assert seen.height == pytest.approx(0.75, abs=1e-6)
     cut, _ = table_from(bottom[0])  # the view ends on the table
     assert cut.front == pytest.approx(BASE_HALF_WIDTH - TOP_OVER_BASE, abs=1e-9)
+    above, _ = table_from(on_table(479.0 - FRONT_BORDER_PX + 1)[0])  # cut a few rows up
+    assert above.front == pytest.approx(cut.front, abs=1e-9)
     assert cut.front + cut.depth == pytest.approx(1.5 + TABLE_MARGIN, abs=1e-6)
     assert bottom[0] - TABLE_MARGIN > cut.front  # what it saw ends farther out than that
     assert not table_from(bottom[0] + 0.1, on_table(0.0)[0])[1]  # it ends at the top row
@@ -230,6 +232,37 @@ def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() 
                                Grasp(name="look", height=0.08, opening=0.08),
                                look.plan.grasp_pose, "auto", True)
         assert real is not None and real.stand is not None, spots
+
+
+def test_a_look_is_planned_on_the_table_every_view_showed(monkeypatch) -> None:
+    """Seen from a side, the table's front edge is out of view (the side view's table
+    starts far out): a look is planned on the table covering every view of the episode."""
+    from perception.detection.detector import Detection
+    from policies import perception
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    fronts: list[float] = []
+    choose = perception.executor_choice
+    monkeypatch.setattr(perception, "executor_choice",
+                        lambda table, *args: fronts.append(table.front) or choose(table, *args))
+    spots = (Obstacle(1.1, 0.25, 0.04, 0.9),)
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    policy._looks = 1  # it looks from another side
+    policy._plan(perception.Perception(nothing, (), spots, Table(), True), observation)
+    assert policy.looking and max(fronts) < 0.35
+    fronts.clear()
+    policy._looks, policy.looking = 1, False
+    from_the_side = perception.Perception(nothing, (), spots, Table(front=0.65, depth=0.85), True)
+    policy._plan(from_the_side, observation)
+    assert policy.looking and fronts and max(fronts) < 0.35  # not the side view's 0.65
+    assert policy._seen_table.front == pytest.approx(0.3)
+    assert policy._seen_table.front + policy._seen_table.depth == pytest.approx(1.5)
 
 
 def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(monkeypatch) -> None:

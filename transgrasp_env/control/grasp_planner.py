@@ -27,6 +27,7 @@ from transgrasp_env.scene import PlacedObject, Table
 
 PRE_GRASP_BACKOFF = 0.10  # m back along the approach
 LIFT_HEIGHT = 0.15  # m
+LOW_LIFT_HEIGHT = 0.12  # m: where the arm does not get that high (success: 0.10 m)
 CORRIDOR_LENGTH = 0.45  # m from the fingertips back past the wrist to the forearm
 FINGERTIP_REACH = 0.03  # m the fingertips reach beyond the grasp point
 FINGER_WIDTH = 0.04  # m from a pad's inner face to the outside of its fingertip, plus margin
@@ -59,6 +60,7 @@ OVER_CLEARANCE = 0.03  # m the arm and the gripper keep from every other object 
 # it must not come down on the target (a steep approach of a short glass puts it on the rim)
 PALM_BOX = ((-0.151, -0.055), (-0.05, 0.05), (-0.024, 0.024))  # m
 TARGET_CLEARANCE = 0.005  # m the palm keeps from the target itself
+HEIGHT_TOLERANCE = 0.0005  # m: a fitted table plane's height is known to a fraction of a mm
 
 
 Transit = tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]  # (way over, way down)
@@ -307,15 +309,30 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                                           APPROACH_DEVIATION)
     if approach_path is None:
         return None
-    lift_path = _held_or_moving_torso(ik, approach_path[-1], [grasp_pose, lift], keep_clear) \
-        or _joint_space_path(ik, approach_path[-1], lift, keep_clear)
-    if lift_path is None:
+    lifted = _lift(ik, approach_path[-1], grasp_pose, lift, keep_clear)
+    if lifted is None:
         return None
+    lift, lift_path = lifted
     approach = grasp_pose[:3, 0]
     return GraspPlan(target=target, grasp=grasp, yaw=float(np.arctan2(approach[1], approach[0])),
                      pitch=float(-np.arcsin(np.clip(approach[2], -1, 1))), above=above,
                      pre_grasp=pre_grasp, grasp_pose=grasp_pose, lift=lift, transit=over + down,
                      approach=approach_path, lift_path=lift_path, descent=len(down))
+
+
+def _lift(ik: ArmIK, q_start: np.ndarray, grasp_pose: np.ndarray, lift: np.ndarray,
+          keep_clear: bool) -> tuple[np.ndarray, tuple[np.ndarray, ...]] | None:
+    """Up with the glass to `lift`, or, where the arm does not get that high (at the edge
+    of its reach the IK's last centimetres up hang on a hair), `LOW_LIFT_HEIGHT` over the
+    grasp: the lift pose and the path there."""
+    low = grasp_pose.copy()
+    low[2, 3] += LOW_LIFT_HEIGHT
+    for pose in (lift, low):
+        path = _held_or_moving_torso(ik, q_start, [grasp_pose, pose], keep_clear) \
+            or _joint_space_path(ik, q_start, pose, keep_clear)
+        if path is not None:
+            return pose, path
+    return None
 
 
 def _held_or_moving_torso(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray],
@@ -376,16 +393,16 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
     Each candidate's motion is the one a commanded grasp is executed with
     (`executor_plan`); it is taken when every configuration of it keeps half of `ik`'s
     clearances from the table and from `others` (`ik`'s obstacles), and — for a table
-    known to `table_tolerance` (m) — the executor reaches it too with the table's front
-    edge that much nearer and farther (near the edge, a centimetre of it changes which
-    motions the executor's IK gets through), and `accept` takes it (the caller's test that
-    the env would carry it out as planned)."""
+    known to `table_tolerance` (m) — the executor reaches it too on each of
+    `tables_within` it (near the edge of reach, a centimetre of edge or a fraction of a
+    millimetre of height changes which motions the executor's IK gets through), and
+    `accept` takes it (the caller's test that the env would carry it out as planned)."""
     shoulder = ik.shoulder_position(q_start)
     position = target_pose[:3, 3]
     facing = np.arctan2(position[1] - shoulder[1], position[0] - shoulder[0])
     executor = ArmIK(ik.side, ik.table, (), ik.dt, ik.base_pose)
-    edges = [ArmIK(ik.side, front_moved(ik.table, shift), (), ik.dt, ik.base_pose)
-             for shift in (-table_tolerance, table_tolerance) if table_tolerance > 0]
+    edges = [ArmIK(ik.side, table, (), ik.dt, ik.base_pose)
+             for table in tables_within(ik.table, ik.base_pose, table_tolerance)]
     profile = target.definition.profile
     corridor_blocked, palm_blocked, motion_blocked, unreachable = 0, 0, 0, 0
     candidates = [(grasp, pitch, offset) for grasp in target.definition.grasps
@@ -424,6 +441,28 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
 def front_moved(table: Table, shift: float) -> Table:
     """`table` with its front edge `shift` (m) farther from the robot, its back edge kept."""
     return dataclasses.replace(table, front=table.front + shift, depth=table.depth - shift)
+
+
+def edge_moved(table: Table, base_pose: np.ndarray, shift: float) -> Table:
+    """`table` with the edge a base at `base_pose` (world 4×4) faces `shift` (m) farther
+    from it: the front or the back edge, or both sides (the table is symmetric about y)."""
+    heading = np.arctan2(base_pose[1, 0], base_pose[0, 0])
+    if abs(np.cos(heading)) >= abs(np.sin(heading)):
+        if np.cos(heading) > 0:
+            return front_moved(table, shift)
+        return dataclasses.replace(table, depth=table.depth - shift)
+    return dataclasses.replace(table, width=table.width - 2 * shift)
+
+
+def tables_within(table: Table, base_pose: np.ndarray, tolerance: float) -> list[Table]:
+    """The tables a perceived `table` may be, for a base at `base_pose`: the edge it faces
+    `tolerance` (m) nearer and farther, the top `HEIGHT_TOLERANCE` higher and lower; none
+    for a table known exactly (`tolerance` 0)."""
+    if tolerance <= 0:
+        return []
+    return [*(edge_moved(table, base_pose, shift) for shift in (-tolerance, tolerance)),
+            *(dataclasses.replace(table, height=table.height + dz)
+              for dz in (-HEIGHT_TOLERANCE, HEIGHT_TOLERANCE))]
 
 
 def other_objects(data: mujoco.MjData, objects: tuple[PlacedObject, ...], target: str

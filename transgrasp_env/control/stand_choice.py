@@ -20,6 +20,7 @@ from transgrasp_env.control.base_planner import Stand, drive_path, path_length, 
 from transgrasp_env.control.grasp_planner import (GraspPlan, PlanFailure, motion_clear,
                                                   executor_plan, plan_grasp)
 from transgrasp_env.control.ik import ArmIK
+from transgrasp_env.grasp_action import commanded_pose
 from transgrasp_env.objects import Grasp
 from transgrasp_env.pr2.names import Side
 from transgrasp_env.scene import PlacedObject
@@ -120,12 +121,11 @@ def plan_with_stands(table: Table, base_pose: np.ndarray, q_robot: np.ndarray,
             executed: list[Choice] = []
 
             def as_planned(plan: GraspPlan, stand=stand, side=side, executed=executed) -> bool:
-                """Whether the env, given this grasp, stands and moves as planned (or its
-                motion is still clear)."""
-                if arm != "auto" and not base_motion:
-                    return True
+                """Whether the env, given this grasp as an action from here, stands and
+                moves as planned (or its motion is still clear)."""
                 choice = executor_choice(table, base_pose, q_robot, target.name, plan.grasp,
-                                         plan.grasp_pose, arm, base_motion)
+                                         commanded_pose(plan.grasp_pose, base_pose), arm,
+                                         base_motion)
                 if choice is None or not ((choice.side, choice.stand) == (side, stand)
                                           or _clear(choice, table, others, base_pose)):
                     return False

@@ -15,8 +15,8 @@ MAX_EPISODE_STEPS = 250  # 10 s at the 25 Hz control rate
 
 _LAZY = {"PR2GlassGraspEnv": "transgrasp_env.envs.pr2_glass_grasp_v0",
          "InvalidAction": "transgrasp_env.envs.pr2_glass_grasp_v0",
-         "grasp_pose_action": "transgrasp_env.envs.grasp_action",
-         "grasp_pose_from_action": "transgrasp_env.envs.grasp_action"}
+         "grasp_pose_action": "transgrasp_env.grasp_action",
+         "grasp_pose_from_action": "transgrasp_env.grasp_action"}
 
 
 def register_envs() -> None:

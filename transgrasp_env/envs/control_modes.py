@@ -22,7 +22,7 @@ from transgrasp_env.control.base_drive import (MAX_ACCELERATION, MAX_SPEED, MAX_
                                                MAX_TURN_RATE, BaseDrive, continuing)
 from transgrasp_env.control.base_planner import path_length
 from transgrasp_env.control.stand_choice import executor_choice
-from transgrasp_env.envs.grasp_action import grasp_pose_from_action
+from transgrasp_env.grasp_action import grasp_pose_from_action
 from transgrasp_env.objects import Grasp
 from transgrasp_env.poses import body_pose, site_pose
 from transgrasp_env.pr2.model import bare_pr2

@@ -21,6 +21,15 @@ def grasp_pose_action(base_from_tool: np.ndarray, opening: float) -> np.ndarray:
     return np.array([*pose[:3, 3], *rotvec, opening], dtype=np.float32)
 
 
+def commanded_pose(world_from_tool: np.ndarray, world_from_base: np.ndarray) -> np.ndarray:
+    """The world tool pose the env executes when `world_from_tool` is commanded from a base
+    at `world_from_base`: the action's float32 rounding included (a planner checks the pose
+    that will be executed: near the arm's reach, a hair decides whether the IK gets there)."""
+    base_from_tool = np.linalg.inv(world_from_base) @ np.asarray(world_from_tool, dtype=float)
+    pose, _ = grasp_pose_from_action(grasp_pose_action(base_from_tool, 0.0))
+    return world_from_base @ pose
+
+
 def grasp_pose_from_action(action: np.ndarray) -> tuple[np.ndarray, float]:
     """The 4×4 base-frame tool pose and the opening (m) a `grasp_pose` action stands for."""
     action = np.asarray(action, dtype=float)
