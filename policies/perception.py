@@ -141,8 +141,8 @@ class PerceptionGraspPolicy:
             self.last_plan = choice
             return None
         self.last_plan, self.last_choice = choice.plan, choice
-        if choice.stand is not None and not self.looking:
-            self._driven_for = self.last_target
+        if choice.stand is not None and self.last_target is not None:  # to grasp it, or
+            self._driven_for = self.last_target  # to see its neighbours from another side
         base_from_world = np.linalg.inv(np.asarray(observation["base_pose"], dtype=float))
         return grasp_pose_action(base_from_world @ choice.plan.grasp_pose,
                                  choice.plan.grasp.opening)
@@ -251,19 +251,19 @@ class PerceptionGraspPolicy:
         if self.base_motion and perception.table is not None:  # the table of every view
             self._seen_table = _union(self._seen_table, perception.table)
             self._back_seen = self._back_seen or perception.back_seen
+        table = self._seen_table if self.base_motion else perception.table
         candidates = [o for o in perception.objects
                       if self.target == "nearest" or o.model == self.target]
         if self.target != "nearest" and candidates:
             best = max(o.score for o in candidates)
             candidates = [o for o in candidates if o.score >= best - SAME_MATCH]
-        if not candidates and self._driven_for is not None and perception.table is not None:
-            # it drove to grasp a target the new view misses (a thin tube seen side on,
-            # glass behind glass): the target stands where it was seen, the base pose is exact
+        if not candidates and self._driven_for is not None and table is not None:
+            # it drove for a target the new view misses (a thin tube seen side on, glass
+            # behind glass): the target stands where it was seen, the base pose is exact
             candidates = [self._driven_for]
-        if not candidates or perception.table is None:
+        if not candidates or table is None:
             found = ", ".join(o.model for o in perception.objects) or "no glass"
-            if (self.base_motion and perception.table is not None
-                    and self._looks < MAX_LOOKS):
+            if self.base_motion and table is not None and self._looks < MAX_LOOKS:
                 look = self._look_again(perception, observation)
                 if look is not None:
                     return look
@@ -273,7 +273,6 @@ class PerceptionGraspPolicy:
         others = [_model_obstacle(o, definitions[o.model]) for o in perception.objects
                   if o is not target] + list(perception.obstacles)
         position = target.world_from_object[:2, 3]
-        table = self._seen_table if self.base_motion else perception.table
         if self.base_motion:  # what earlier views showed, but the target itself
             clear = definitions[target.model].profile.max_radius + REMEMBERED_MARGIN
 

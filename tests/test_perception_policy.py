@@ -350,6 +350,44 @@ def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen
     assert fresh._plan(from_the_stand, observation).reason == "not_detected"
 
 
+def test_a_blocked_target_looked_at_from_another_side_is_grasped_where_it_was_seen(
+        monkeypatch) -> None:
+    """A target blocked from every stand sends the robot to look at its neighbours from
+    another side; where the view from there misses the target itself, it is planned where
+    it was seen."""
+    from perception.detection.detector import Detection
+    from policies import perception
+    from transgrasp_env.control import PlanFailure
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    pose = np.eye(4)
+    pose[:3, 3] = [0.8, 0.1, Table().height]
+    beaker = perception.PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    views = [perception.Perception(nothing, (beaker,), (), Table()),
+             perception.Perception(nothing, (), (), Table())]
+    plan = perception.plan_with_stands
+    planned = []
+
+    def blocked_at_first(table, base, q, placed, *args):
+        planned.append(placed.pose[:2, 3].copy())
+        if len(planned) == 1:
+            return PlanFailure(placed.name, "blocked", "its neighbours, seen from here")
+        return plan(table, base, q, placed, *args)
+
+    monkeypatch.setattr(perception, "plan_with_stands", blocked_at_first)
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    monkeypatch.setattr(policy, "perceive", lambda observation: views.pop(0))
+    assert policy(observation) is not None and policy.looking  # to another side
+    assert policy(observation) is not None and not policy.looking
+    assert policy.last_target is beaker and len(planned) == 2
+    np.testing.assert_allclose(planned[1], pose[:2, 3])
+
+
 def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:
     """The policy may grasp an object an earlier view of the episode saw: the experiment
     knows it as the target from that view, and measures its pose error in the world (the
