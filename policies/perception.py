@@ -27,6 +27,7 @@ from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choic
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
 from transgrasp_env.scene import PlacedObject, Table
+from transgrasp_env.scene.table import NEAREST_FRONT
 
 TABLE_THICKNESS = 0.03  # m: the perceived top's thickness for the IK's clearance box
 TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inliers reach (the
@@ -354,7 +355,7 @@ def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
     points = origin + hull @ plane.basis
     in_world = points @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
     height = float(np.median(in_world[:, 2]))
-    front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, 0.2)
+    front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, NEAREST_FRONT)
     pixels = (points @ K.T)[:, :2] / points[:, 2:]
     rows = pixels[:, 1]
     at_border = ((pixels < IMAGE_BORDER_PX)

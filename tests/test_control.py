@@ -279,8 +279,9 @@ def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_
 
 def test_a_perceived_table_is_checked_with_the_edge_the_base_faces_moved_and_its_height() -> None:
     """Planned on a perceived table, a grasp must be reached with the edge the base faces
-    (front, back, or the sides from a side stand) a tolerance either way and the top a
-    fraction of a millimetre higher and lower; on a table known exactly, on it alone."""
+    (front, back, or the sides from a side stand) a tolerance either way (a front edge no
+    nearer than a table may be) and the top a fraction of a millimetre higher and lower;
+    on a table known exactly, on it alone."""
     from transgrasp_env.control.grasp_planner import HEIGHT_TOLERANCE, edge_moved, tables_within
 
     table = Table()
@@ -296,6 +297,8 @@ def test_a_perceived_table_is_checked_with_the_edge_the_base_faces_moved_and_its
     assert (back.front, back.depth, back.width) == pytest.approx((0.3, 1.19, 1.4))
     side = edge_moved(table, facing(-np.pi / 2), -0.01)  # at the left edge, facing -y
     assert (side.front, side.depth, side.width) == pytest.approx((0.3, 1.2, 1.42))
+    nearest = edge_moved(Table(front=0.2, depth=1.3), facing(0.0), -0.01)
+    assert (nearest.front, nearest.front + nearest.depth) == pytest.approx((0.2, 1.5))
     assert tables_within(table, facing(0.0), 0.0) == []
     variants = tables_within(table, facing(np.pi / 2), 0.01)
     assert sorted(t.width for t in variants) == pytest.approx([1.38, 1.4, 1.4, 1.42])

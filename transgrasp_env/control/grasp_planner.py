@@ -24,6 +24,7 @@ from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE,
 from transgrasp_env.objects import Grasp, Profile
 from transgrasp_env.poses import interpolate_poses, pose_error
 from transgrasp_env.scene import PlacedObject, Table
+from transgrasp_env.scene.table import NEAREST_FRONT
 
 PRE_GRASP_BACKOFF = 0.10  # m back along the approach
 LIFT_HEIGHT = 0.15  # m
@@ -439,8 +440,10 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
 
 
 def front_moved(table: Table, shift: float) -> Table:
-    """`table` with its front edge `shift` (m) farther from the robot, its back edge kept."""
-    return dataclasses.replace(table, front=table.front + shift, depth=table.depth - shift)
+    """`table` with its front edge `shift` (m) farther from the robot (no nearer than a
+    table may be), its back edge kept."""
+    front = max(table.front + shift, NEAREST_FRONT)
+    return dataclasses.replace(table, front=front, depth=table.front + table.depth - front)
 
 
 def edge_moved(table: Table, base_pose: np.ndarray, shift: float) -> Table:

@@ -15,6 +15,9 @@ TOP_COLOURS = np.array([[0.78, 0.74, 0.66], [0.45, 0.47, 0.48], [0.72, 0.58, 0.4
                         [0.88, 0.88, 0.86], [0.60, 0.64, 0.60]])
 
 
+NEAREST_FRONT = 0.2  # m: a front edge nearer the robot's start would cut into its base
+
+
 @dataclass(frozen=True)
 class Table:
     """A rectangular table in the robot's frame (x ahead, y left, metres).
@@ -33,7 +36,7 @@ class Table:
         for name in ("height", "depth", "width", "thickness"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"table {name} must be positive, got {getattr(self, name)}")
-        if self.front < 0.2:
+        if self.front < NEAREST_FRONT:
             raise ValueError(f"table front edge at x={self.front} m would cut into the PR2's base")
 
     @property
