@@ -4,9 +4,12 @@ Everything on the table shows in a Kinect frame either as readings above the tab
 (a white mug) or as no reading at all (glass, a black bottle, shiny steel). Each connected
 region of such pixels, over the table and outside the pixels handed in as already
 accounted for, becomes the cylinder that bounds it: its foot's front where the region's
-lowest pixel meets the table, as wide as the region, as tall as its top pixel's ray runs
-above the table at the axis (or `TOP_READ_BEHIND` behind the front, where the axis lies
-farther). Cylinders are in the camera frame, standing along the table's up.
+lowest pixel meets the table, as wide as the rays of its rows' end pixels spread across
+the vertical plane through its axis (not the region's width in pixels: a tall object off
+the image's centre leans in the image, and its box is wider than it), as tall as its top
+pixel's ray runs above the table at the axis (or `TOP_READ_BEHIND` behind the front,
+where the axis lies farther). Cylinders are in the camera frame, standing along the
+table's up.
 """
 
 from __future__ import annotations
@@ -69,8 +72,11 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
             continue
         away = front - (front @ frame.up) * frame.up  # from the camera, along the table
         away /= np.linalg.norm(away)
-        radius = 0.5 * w * front[2] / K[0, 0]
-        foot = front + radius * away
+        ends = _row_ends(rows + y, cols + x)
+        radius, side = 0.5 * w * front[2] / K[0, 0], 0.0
+        for _ in range(2):  # the axis' plane depends on the radius found in it
+            radius, side = _spread(ends, K, front + radius * away, away, np.cross(frame.up, away))
+        foot = front + radius * away + side * np.cross(frame.up, away)
         top_ray = np.linalg.solve(K, np.array([x + 0.5 * w, float(y), 1.0]))
         # the top pixel's ray where it passes a vertical line behind the front: the axis,
         # or nearer, where the ray runs higher (closest approach)
@@ -79,6 +85,27 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
         height = float((t * top_ray - read_at) @ frame.up)
         cylinders.append(Cylinder(foot=foot, radius=float(radius), height=max(height, 0.01)))
     return cylinders
+
+
+def _row_ends(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """(N, 2) pixel centres (u, v) of the leftmost and rightmost pixel of each row."""
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    first = np.r_[True, rows[1:] != rows[:-1]]
+    last = np.r_[rows[1:] != rows[:-1], True]
+    return np.column_stack([np.r_[cols[first], cols[last] + 1.0],
+                            np.r_[rows[first], rows[last]] + 0.5]).astype(float)
+
+
+def _spread(ends: np.ndarray, K: np.ndarray, point: np.ndarray, normal: np.ndarray,
+            across: np.ndarray) -> tuple[float, float]:
+    """Half the spread of the rays through pixels `ends` across the vertical plane through
+    `point` (normal `normal`, horizontal), and its middle's offset from `point` along `across`."""
+    rays = np.linalg.solve(K, np.column_stack([ends, np.ones(len(ends))]).T).T
+    hits = rays * ((point @ normal) / (rays @ normal))[:, None]
+    offsets = (hits - point) @ across
+    low, high = float(offsets.min()), float(offsets.max())
+    return 0.5 * (high - low), 0.5 * (high + low)
 
 
 def _closest_on_ray(ray: np.ndarray, point: np.ndarray, axis: np.ndarray) -> float:

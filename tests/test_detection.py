@@ -358,6 +358,24 @@ def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> No
         assert error < 0.015, (model.name, error)
 
 
+def test_a_tube_mostly_hidden_behind_a_beaker_is_split_off_by_what_it_leaves() -> None:
+    """A tube standing behind a beaker shows little more than its top above the beaker: it
+    adds too little IoU to count, but it explains nearly all the beaker leaves."""
+    plane = _table()
+    beaker = _standing(BEAKER, 150, 200, plane)
+    tube = _standing(TUBE, 154, 170, plane)
+    merged = beaker | tube
+    assert 0.4 < np.count_nonzero(tube & ~beaker) / np.count_nonzero(tube) < 0.6
+    fit = explain_silhouette(merged, _box(merged), plane, K, (BEAKER, TUBE), CONFIG)
+    assert [p.model.name for p in fit.placements] == ["beaker", "tube"]
+    error = np.linalg.norm(fit.placements[1].camera_from_object[:3, 3]
+                           - _foot(TUBE, 154, 170, plane))
+    assert error < 0.02
+    by_gain_alone = dataclasses.replace(CONFIG, overlap_residual_exclusive=1.0)
+    assert len(explain_silhouette(merged, _box(merged), plane, K, (BEAKER, TUBE),
+                                  by_gain_alone).pieces) == 1
+
+
 def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
     plane = _table()
     beaker = _standing(BEAKER, 150, 200, plane)

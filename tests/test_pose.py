@@ -219,6 +219,24 @@ def test_occupied_cylinders_bound_what_stands_on_the_table() -> None:
     assert len(occupied_cylinders(depth, K, plane, accounted=hole)) == 1
 
 
+def test_a_tall_object_off_the_images_centre_is_bounded_as_wide_as_it_is() -> None:
+    """A 25 cm tall dark bottle near the image's side leans in the image, so its box is far
+    wider than the bottle; its cylinder is not, and stands on the bottle's axis."""
+    from perception import occupied_cylinders
+
+    plane = _table()
+    depth = _table_depth(plane)
+    pose = _on_table(plane, 60, 200)
+    bottle = PoseModel.from_profile("bottle", np.array([[0.0325, 0.0], [0.0325, 0.25]]))
+    hole = _mask(bottle, pose)
+    box_width = np.ptp(np.nonzero(hole.any(axis=0))[0]) * np.linalg.norm(pose[:3, 3]) / K[0, 0]
+    assert box_width > 1.4 * 2 * 0.0325  # the lean this test is about
+    depth[hole] = np.nan
+    (found,) = occupied_cylinders(depth, K, plane)
+    assert 0.0325 <= found.radius < 0.0325 * 1.15
+    assert np.linalg.norm(found.foot - pose[:3, 3]) < 0.006
+
+
 def test_a_shadow_widened_hole_is_not_taken_lower_than_it_stands() -> None:
     """A dark object's hole merged with the Kinect's shadow beside it makes a region three
     times as wide: its cylinder is wider and farther back, but its top still reaches the

@@ -43,6 +43,9 @@ class DetectionConfig:
     overlap_min_gain: float = 0.1  # ADDED: two objects must explain the silhouette this much
     # better (IoU) than one, ...
     overlap_min_exclusive: float = 0.4  # ADDED: ... the second adding this much of its own
+    overlap_min_residual: float = 0.85  # ADDED: or the second covering this much of what the
+    overlap_residual_exclusive: float = 0.33  # others leave, with this much of its own (a
+    # thin test tube mostly hidden behind a goblet adds little IoU)
     overlap_min_fit: float = 0.5  # ADDED: reject a silhouette no known object fits this well
     unlit_min_fit: float = 0.6  # ADDED: with models, a hole without highlight goes on (and is
     # kept) when not dark, seen through, and a known object fits it this well
@@ -127,7 +130,8 @@ class DetectionConfig:
         if self.overlap_fit_size < 8:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
-        for name in ("overlap_min_exclusive", "overlap_min_fit", "unlit_min_fit",
+        for name in ("overlap_min_exclusive", "overlap_min_residual",
+                     "overlap_residual_exclusive", "overlap_min_fit", "unlit_min_fit",
                      "unseen_min_fit"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"DetectionConfig.{name} must be in 0..1, got "

@@ -11,8 +11,10 @@ the silhouette stands for moving the object along the table, so one template mat
 the IoU at every place at once. A model that is not a solid of revolution is tried at
 `ASYMMETRIC_YAWS` yaws. The best single placement explains the silhouette first; then a
 second (and a third, up to `overlap_max_objects`) is added while it explains the
-silhouette clearly better (`overlap_min_gain` in IoU), adds enough of its own
-(`overlap_min_exclusive` of its area outside the others) and does not stand inside one
+silhouette clearly better (`overlap_min_gain` in IoU) and adds enough of its own
+(`overlap_min_exclusive` of its area outside the others), or explains nearly all the
+others leave (`overlap_min_residual`, with `overlap_residual_exclusive` of its own: a thin
+tube whose foot is hidden behind a goblet adds little IoU), and does not stand inside one
 already placed (`overlap_min_separation`). Shared pixels go to the nearest object (lowest
 foot in the image: glass in front), the rest to the object whose silhouette holds them or
 lies nearest.
@@ -171,7 +173,11 @@ def explain_silhouette(mask: np.ndarray, bbox: tuple[int, int, int, int], plane:
         next_iou, next_one, which = _best_next(reduced.small, union, shapes,
                                                config.overlap_min_exclusive)
         if next_one is None or next_iou - explained_iou < config.overlap_min_gain:
-            break
+            next_iou, next_one, which = _best_residual(
+                reduced.small, union, shapes, config.overlap_residual_exclusive,
+                config.overlap_min_residual, config.min_area * reduced.scale ** 2)
+            if next_one is None:
+                break
         candidate = (next_one, templates[which])
         if not all(_apart(candidate, other, reduced, plane, K, config.overlap_min_separation)
                    for other in placed):
@@ -290,6 +296,36 @@ def _best_next(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray
                                                      min_exclusive)
             which = index
     return best_iou, (best if best_iou >= 0 else None), which
+
+
+def _best_residual(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray],
+                   min_exclusive: float, min_share: float, min_left: float
+                   ) -> tuple[float, np.ndarray | None, int]:
+    """The placed template that covers the most of the silhouette `placed` leaves, at least
+    `min_share` of it (which is at least `min_left` px), with at least `min_exclusive` of its
+    own area there; the IoU of the union, it, and which template it is. Only where most of
+    what is left rises above the placed objects: an object standing behind shows above
+    them; what is left beside or below them is a part of theirs the fit missed."""
+    left = small & ~placed
+    left_area = float(np.count_nonzero(left))
+    top = int(np.flatnonzero(placed.any(axis=1))[0])
+    if left_area < max(min_left, 1.0) or np.count_nonzero(left[:top]) < 0.5 * left_area:
+        return -1.0, None, -1
+    either = small | placed
+    covered, union = float(np.count_nonzero(small & placed)), float(np.count_nonzero(either))
+    best_gain, best, best_iou, which = -1.0, None, -1.0, -1
+    for index, template in enumerate(templates):
+        area = float(template.sum())
+        gained = _match(left, template, min_exclusive)
+        valid = (gained >= min_exclusive * area) & (gained >= min_share * left_area)
+        if not valid.any():
+            continue
+        at = np.unravel_index(int(np.argmax(np.where(valid, gained, -1.0))), gained.shape)
+        if gained[at] > best_gain:
+            outside = area - float(_match(either, template, min_exclusive)[at])
+            best_gain, best_iou = float(gained[at]), (covered + gained[at]) / (union + outside)
+            best, which = _placed(template, at, small.shape, min_exclusive), index
+    return float(best_iou), best, which
 
 
 def _full(small_piece: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
