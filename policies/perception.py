@@ -263,6 +263,8 @@ class PerceptionGraspPolicy:
             # behind glass): the target stands where it was seen, the base pose is exact
             candidates = [self._driven_for]
         if not candidates or table is None:
+            if self.base_motion:  # what it saw on the way: a look elsewhere may not show it
+                self._seen_obstacles += _view_obstacles(perception)
             found = ", ".join(o.model for o in perception.objects) or "no glass"
             if self.base_motion and table is not None and self._looks < MAX_LOOKS:
                 look = self._look_again(perception, observation)
@@ -270,12 +272,11 @@ class PerceptionGraspPolicy:
                     return look
             return PlanFailure(self.target, "not_detected", f"found {found}")
         target = self.last_target = min(candidates, key=lambda o: o.distance)
-        definitions = {o.model: load_object(o.model) for o in (*perception.objects, target)}
-        others = [_model_obstacle(o, definitions[o.model]) for o in perception.objects
-                  if o is not target] + list(perception.obstacles)
+        definition = load_object(target.model)
+        others = _view_obstacles(perception, but=target)
         position = target.world_from_object[:2, 3]
         if self.base_motion:  # what earlier views showed, but the target itself
-            clear = definitions[target.model].profile.max_radius + REMEMBERED_MARGIN
+            clear = definition.profile.max_radius + REMEMBERED_MARGIN
 
             def apart(o: Obstacle) -> bool:
                 return bool(np.hypot(o.x - position[0], o.y - position[1]) > clear + o.radius)
@@ -289,7 +290,7 @@ class PerceptionGraspPolicy:
         others = others[:MAX_OBSTACLES]  # the nearest ones are those a grasp can touch
         placed = PlacedObject(name=target.model, kind=target.model,
                               optical_class="glass", pose=target.world_from_object,
-                              distance=target.distance, definition=definitions[target.model])
+                              distance=target.distance, definition=definition)
         choice = plan_with_stands(table, np.asarray(observation["base_pose"], float),
                                   observation["joint_pos"], placed, target.world_from_object,
                                   others, self.arm, self.base_motion, TABLE_MARGIN)
@@ -333,6 +334,13 @@ def _grown(mask: np.ndarray, pixels: int) -> np.ndarray:
 def _to_world(cylinder: Cylinder, world_from_camera: np.ndarray) -> Obstacle:
     foot = world_from_camera[:3, :3] @ cylinder.foot + world_from_camera[:3, 3]
     return Obstacle(float(foot[0]), float(foot[1]), cylinder.radius, float(foot[2] + cylinder.height))
+
+
+def _view_obstacles(perception: Perception, but: PerceivedObject | None = None
+                    ) -> list[Obstacle]:
+    """Everything one view showed on the table, `but` one recognised object, as obstacles."""
+    return [_model_obstacle(o, load_object(o.model)) for o in perception.objects
+            if o is not but] + list(perception.obstacles)
 
 
 def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:

@@ -470,6 +470,30 @@ def test_a_test_tube_broken_in_two_is_joined_when_its_upper_part_has_no_reading(
             assert kept[0].placement.model.name == "tube" and kept[0].scores["pieces"] == 2.0
 
 
+def test_a_tall_cylinder_broken_in_two_is_joined_though_each_part_fits_something() -> None:
+    """A tall cylinder's hole broken across its middle leaves two parts that each pass for
+    a beaker, poorly: with `join_weak_fit` they are one, fitted as the cylinder."""
+    from perception.detection.detector import _joined_parts, make_candidate
+
+    cylinder = PoseModel.from_profile("cylinder", np.array(
+        [[0.0375, 0.0], [0.0375, 0.01], [0.018, 0.012], [0.018, 0.25]]))
+    models = (BEAKER, TUBE, cylinder)
+    plane = _table()
+    whole = _standing(cylinder, 160, 215, plane)
+    rows = np.flatnonzero(whole.any(axis=1))
+    row = np.arange(240)[:, None]
+    cut = rows[0] + int(0.55 * len(rows))
+    parts = [make_candidate(whole & (row < cut), {}),
+             make_candidate(whole & (row >= cut + int(0.1 * len(rows))), {})]
+    fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, CONFIG) for c in parts]
+    assert all(CONFIG.overlap_min_fit <= f.iou < CONFIG.join_weak_fit for f in fits)
+    joined, joined_fits, _ = _joined_parts(parts, fits, plane, K, models, CONFIG)
+    assert len(joined) == 1 and joined_fits[0].placements[0].model.name == "cylinder"
+    apart, _, _ = _joined_parts(parts, fits, plane, K, models,
+                                dataclasses.replace(CONFIG, join_weak_fit=0.0))
+    assert len(apart) == 2
+
+
 def test_a_test_tube_all_hole_is_kept_only_when_a_model_fits_it_closely() -> None:
     """A thin tube the sensor reads nowhere has no reading to see through: with models it
     is kept when a known object fits it with IoU >= `unseen_min_fit`, and not when the

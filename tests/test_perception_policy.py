@@ -25,6 +25,16 @@ class NoPeeking(dict):
     get = __getattr__ = __contains__ = __iter__ = __getitem__
 
 
+def _start_with_base_motion() -> dict:
+    """The first observation of seed 0 with base motion (state mode: the policy's planning
+    needs only the base pose and joints; the views are handed in)."""
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
+                   base_motion=True)
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    return observation
+
+
 @pytest.fixture(scope="module")
 def env():
     env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="rgbd", control_mode="grasp_pose")
@@ -177,10 +187,7 @@ def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_sid
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     spots = [Obstacle(1.3, -0.5, 0.04, 0.9), Obstacle(1.35, 0.45, 0.04, 0.9),
              Obstacle(1.4, 0.0, 0.04, 0.9), Obstacle(0.6, 0.1, 0.04, 0.9)]
     seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}), objects=(),
@@ -215,10 +222,7 @@ def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() 
     from transgrasp_env.objects import Grasp
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     base = np.asarray(observation["base_pose"], dtype=float)
     for spots in ([(0.6, 0.0), (0.62, 0.1)], [(0.9, 0.3), (1.0, -0.2), (0.7, 0.0)]):
         seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}),
@@ -242,10 +246,7 @@ def test_a_look_is_planned_on_the_table_every_view_showed(monkeypatch) -> None:
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     fronts: list[float] = []
     choose = perception.executor_choice
     monkeypatch.setattr(perception, "executor_choice",
@@ -273,10 +274,7 @@ def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(monkeyp
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     deeper: list[Table] = []
     monkeypatch.setattr(perception, "_deeper", lambda table: deeper.append(table) or table)
     for back_seen in (False, True):
@@ -327,10 +325,7 @@ def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     pose = np.eye(4)
     pose[:3, 3] = [1.15, 0.1, Table().height]  # beyond reach from the start
     beaker = PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
@@ -360,10 +355,7 @@ def test_a_blocked_target_looked_at_from_another_side_is_grasped_where_it_was_se
     from transgrasp_env.control import PlanFailure
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
+    observation = _start_with_base_motion()
     pose = np.eye(4)
     pose[:3, 3] = [0.8, 0.1, Table().height]
     beaker = perception.PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
@@ -386,6 +378,41 @@ def test_a_blocked_target_looked_at_from_another_side_is_grasped_where_it_was_se
     assert policy(observation) is not None and not policy.looking
     assert policy.last_target is beaker and len(planned) == 2
     np.testing.assert_allclose(planned[1], pose[:2, 3])
+
+
+def test_what_a_view_without_the_target_showed_is_planned_round_after_the_look(
+        monkeypatch) -> None:
+    """With base motion, the obstacles of a view that missed the target (the robot then
+    drives to look) are kept: the view from the new spot may not show them; what stood where
+    the target is found is the target, not an obstacle."""
+    from perception.detection.detector import Detection
+    from policies import perception
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    observation = _start_with_base_motion()
+    pose = np.eye(4)
+    pose[:3, 3] = [1.15, 0.1, Table().height]
+    beaker = perception.PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    thermos = Obstacle(0.9, 0.3, 0.04, 1.0)
+    unmade_target = Obstacle(1.15, 0.1, 0.04, 0.85)  # the beaker, not made out at first
+    views = [perception.Perception(nothing, (), (thermos, unmade_target), Table()),
+             perception.Perception(nothing, (beaker,), (), Table())]
+    plan = perception.plan_with_stands
+    obstacles = []
+
+    def recorded(table, base, q, placed, pose, others, *args):
+        obstacles.append(list(others))
+        return plan(table, base, q, placed, pose, others, *args)
+
+    monkeypatch.setattr(perception, "plan_with_stands", recorded)
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+    monkeypatch.setattr(policy, "perceive", lambda observation: views.pop(0))
+    assert policy(observation) is not None and policy.looking
+    policy(observation)
+    assert policy.last_target is beaker
+    assert obstacles[-1] == [thermos]
 
 
 def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:

@@ -58,6 +58,8 @@ class DetectionConfig:
     # a reading inside (a thin test tube, all hole) is kept when a known object fits it this well
     join_parts: bool = True  # ADDED: a silhouette no model fits joins the one above or below
     # it when one model explains both (a goblet's bowl and foot, its thin stem unseen)
+    join_weak_fit: float = 0.6  # ADDED: one fitted less well joins too, where one model
+    # explains the two better than either alone (a tall cylinder's hole broken in two)
 
     # --- GrabCut -------------------------------------------------------------------------
     grabcut_iterations: int = 2  # thesis code
@@ -131,7 +133,8 @@ class DetectionConfig:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
         for name in ("overlap_min_exclusive", "overlap_min_residual",
-                     "overlap_residual_exclusive", "overlap_min_fit", "unlit_min_fit",
+                     "overlap_residual_exclusive", "overlap_min_fit", "join_weak_fit",
+                     "unlit_min_fit",
                      "unseen_min_fit"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"DetectionConfig.{name} must be in 0..1, got "

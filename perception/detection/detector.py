@@ -257,14 +257,15 @@ def _joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K:
     one object explains the two together: the sensor can see a goblet's bowl and its foot
     as holes but not the thin stem between them. It may also join one of `unseen` (pieces
     rejected only for want of a reading to see through: a thin test tube's upper part,
-    its hole broken by the readings through its middle). Also returns the `unseen` pieces
-    it used."""
+    its hole broken by the readings through its middle). A silhouette fitted less well
+    than `join_weak_fit` joins where one object explains the two better than either
+    alone. Also returns the `unseen` pieces it used."""
     candidates, fits, spare, used = list(candidates), list(fits), list(unseen), []
     changed = True
     while changed:
         changed = False
         for i, fit in enumerate(fits):
-            if fit.iou >= config.overlap_min_fit:
+            if fit.iou >= max(config.overlap_min_fit, config.join_weak_fit):
                 continue
             for j in range(len(candidates) + len(spare)):
                 other = candidates[j] if j < len(candidates) else spare[j - len(candidates)]
@@ -275,7 +276,10 @@ def _joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K:
                 joined = make_candidate(union, dict(base.scores,
                                                     pieces=base.scores.get("pieces", 1.0) + 1.0))
                 joined_fit = explain_silhouette(union, joined.bbox, plane, K, models, config)
-                if joined_fit.iou >= config.overlap_min_fit and len(joined_fit.pieces) == 1:
+                alone = max(fit.iou, fits[j].iou if j < len(candidates) else 0.0)
+                better = fit.iou < config.overlap_min_fit or joined_fit.iou > alone
+                if (joined_fit.iou >= config.overlap_min_fit and len(joined_fit.pieces) == 1
+                        and better):
                     keep = [k for k in range(len(candidates)) if k not in (i, j)]
                     candidates = [candidates[k] for k in keep] + [joined]
                     fits = [fits[k] for k in keep] + [joined_fit]
