@@ -6,7 +6,9 @@ region of such pixels, over the table and outside the pixels handed in as alread
 accounted for, becomes the cylinder that bounds it: its foot's front where the region's
 lowest pixel meets the table, as wide as the rays of its rows' end pixels spread across
 the vertical plane through its axis (not the region's width in pixels: a tall object off
-the image's centre leans in the image, and its box is wider than it), as tall as its top
+the image's centre leans in the image, and its box is wider than it), each row's left end
+taken past the projector's shadow (the table left of a near object, which the Kinect's
+projector, beside its camera, does not light, is a hole joined to it), as tall as its top
 pixel's ray runs above the table at the axis (or `TOP_READ_BEHIND` behind the front,
 where the axis lies farther). Cylinders are in the camera frame, standing along the
 table's up.
@@ -24,6 +26,8 @@ from perception.detection.table_plane import TablePlane
 SURFACE_HEIGHT = 0.02  # m: a reading this far above the table is on an object
 MIN_AREA_VGA = 80  # px at 640×480: smaller regions are noise
 OPENING = np.ones((3, 3), np.uint8)
+PROJECTOR_BASELINE = 0.075  # m: the Kinect's projector sits this far along the camera's +x
+# (its published geometry); the table just left of a near object is in its shadow, no reading
 TOP_READ_BEHIND = 0.035  # m: the top pixel's ray is read at most this far behind the front (a
 # region the Kinect's shadow widens puts its axis too far back, where the ray runs too low)
 
@@ -75,7 +79,9 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
         ends = _row_ends(rows + y, cols + x)
         radius, side = 0.5 * w * front[2] / K[0, 0], 0.0
         for _ in range(2):  # the axis' plane depends on the radius found in it
-            radius, side = _spread(ends, K, front + radius * away, away, np.cross(frame.up, away))
+            axis = front + radius * away
+            lit = _out_of_shadow(ends, K, plane, axis, away)
+            radius, side = _spread(lit, K, axis, away, np.cross(frame.up, away))
         foot = front + radius * away + side * np.cross(frame.up, away)
         top_ray = np.linalg.solve(K, np.array([x + 0.5 * w, float(y), 1.0]))
         # the top pixel's ray where it passes a vertical line behind the front: the axis,
@@ -95,6 +101,26 @@ def _row_ends(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     last = np.r_[rows[1:] != rows[:-1], True]
     return np.column_stack([np.r_[cols[first], cols[last] + 1.0],
                             np.r_[rows[first], rows[last]] + 0.5]).astype(float)
+
+
+def _out_of_shadow(ends: np.ndarray, K: np.ndarray, plane: TablePlane, point: np.ndarray,
+                   normal: np.ndarray) -> np.ndarray:
+    """`ends` (`_row_ends`) with each row's left end moved right past the projector's
+    shadow: the table pixels left of an object at depth Z_o, the table at Z_t, that the
+    object hides from the projector, f·b·(1/Z_o − 1/Z_t) px wide. Z_o is read where the
+    row's rays cross the vertical plane through `point` (normal `normal`); Z_t where the
+    left end's ray meets the table."""
+    half = len(ends) // 2
+    left, right = ends[:half], ends[half:]
+    rays = np.linalg.solve(K, np.column_stack([left, np.ones(half)]).T).T
+    z_object = rays[:, 2] * (point @ normal) / (rays @ normal)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z_table = rays[:, 2] * (-plane.offset / (rays @ plane.normal))
+        width = K[0, 0] * PROJECTOR_BASELINE * (1.0 / z_object - 1.0 / z_table)
+    width = np.where(np.isfinite(width) & (z_table > 0), np.clip(width, 0.0, None), 0.0)
+    moved = left.copy()
+    moved[:, 0] = np.minimum(left[:, 0] + width, right[:, 0] - 1.0)
+    return np.vstack([moved, right])
 
 
 def _spread(ends: np.ndarray, K: np.ndarray, point: np.ndarray, normal: np.ndarray,

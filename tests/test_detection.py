@@ -376,6 +376,22 @@ def test_a_tube_mostly_hidden_behind_a_beaker_is_split_off_by_what_it_leaves() -
                                   by_gain_alone).pieces) == 1
 
 
+def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> None:
+    """A beaker with a tube just behind it makes a silhouette a wider jar fits better than
+    either alone, and nothing adds to the jar; starting from the beaker, the tube
+    explains the rest: the pair wins."""
+    plane = _table()
+    jar = PoseModel.from_profile("jar", np.array([[0.042, 0.0], [0.042, 0.1]]))
+    beaker, tube = _standing(BEAKER, 150, 200, plane), _standing(TUBE, 168, 190, plane)
+    merged = beaker | tube
+    models = (BEAKER, TUBE, jar)
+    assert rank_models(merged, _box(merged), plane, K, models, CONFIG)[0].model is jar
+    fit = explain_silhouette(merged, _box(merged), plane, K, models, CONFIG)
+    assert [p.model.name for p in fit.placements] == ["beaker", "tube"] and fit.iou > 0.9
+    for placement, model, (u, v) in zip(fit.placements, (BEAKER, TUBE), ((150, 200), (168, 190))):
+        assert np.linalg.norm(placement.camera_from_object[:3, 3] - _foot(model, u, v, plane)) < 0.015
+
+
 def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
     plane = _table()
     beaker = _standing(BEAKER, 150, 200, plane)

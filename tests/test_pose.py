@@ -254,3 +254,28 @@ def test_a_shadow_widened_hole_is_not_taken_lower_than_it_stands() -> None:
     (found,) = occupied_cylinders(depth, K, plane)
     assert found.radius > 2 * 0.035
     assert found.height > 0.095
+
+
+def test_the_projectors_shadow_left_of_a_dark_bottle_does_not_widen_it() -> None:
+    """The Kinect's projector, 7.5 cm along the camera's +x, leaves the table just left of a
+    tall dark bottle unlit: one hole with the bottle's. Its cylinder is as wide as the
+    bottle and on its axis, not widened and moved left by the shadow."""
+    from perception import occupied_cylinders
+    from transgrasp_env.sensors.kernels import projector_shadow_rows_reference
+
+    plane = _table()
+    depth = _table_depth(plane)
+    pose = _on_table(plane, 200, 200)
+    bottle = PoseModel.from_profile("bottle", np.array([[0.0325, 0.0], [0.0325, 0.25]]))
+    hole = _mask(bottle, pose)
+    vv, uu = np.nonzero(hole)  # the bottle's surface, read on the vertical plane of its axis
+    rays = np.stack([(uu - K[0, 2]) / K[0, 0], (vv - K[1, 2]) / K[1, 1], np.ones(uu.size)], -1)
+    away = pose[:3, 3] - (pose[:3, 3] @ plane.frame.up) * plane.frame.up
+    lit = depth.copy()
+    lit[vv, uu] = rays[:, 2] * (pose[:3, 3] @ away) / (rays @ away)
+    shadow = projector_shadow_rows_reference(lit, np.float32(K[0, 0] * 0.075), np.float32(0.5))
+    assert np.count_nonzero(shadow & ~hole) > 0.15 * np.count_nonzero(hole)  # the case at hand
+    depth[hole | shadow] = np.nan
+    (found,) = occupied_cylinders(depth, K, plane)
+    assert 0.0325 <= found.radius < 0.0325 * 1.12
+    assert np.linalg.norm(found.foot - pose[:3, 3]) < 0.006

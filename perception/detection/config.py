@@ -46,6 +46,10 @@ class DetectionConfig:
     overlap_min_residual: float = 0.85  # ADDED: or the second covering this much of what the
     overlap_residual_exclusive: float = 0.33  # others leave, with this much of its own (a
     # thin test tube mostly hidden behind a goblet adds little IoU)
+    overlap_other_first: float = 0.6  # ADDED: where the best single fit leaves much, the fit
+    # is tried again from each other model fitting at least this share as well
+    overlap_other_gain: float = 0.13  # ADDED: ... and wins explaining this much more IoU per
+    # object it uses beyond the first try's (a beaker and a tube a wide goblet fits best)
     overlap_min_fit: float = 0.5  # ADDED: reject a silhouette no known object fits this well
     unlit_min_fit: float = 0.6  # ADDED: with models, a hole without highlight goes on (and is
     # kept) when not dark, seen through, and a known object fits it this well
@@ -133,7 +137,8 @@ class DetectionConfig:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
         for name in ("overlap_min_exclusive", "overlap_min_residual",
-                     "overlap_residual_exclusive", "overlap_min_fit", "join_weak_fit",
+                     "overlap_residual_exclusive", "overlap_other_first", "overlap_other_gain",
+                     "overlap_min_fit", "join_weak_fit",
                      "unlit_min_fit",
                      "unseen_min_fit"):
             if not 0 <= getattr(self, name) <= 1:

@@ -15,7 +15,11 @@ silhouette clearly better (`overlap_min_gain` in IoU) and adds enough of its own
 (`overlap_min_exclusive` of its area outside the others), or explains nearly all the
 others leave (`overlap_min_residual`, with `overlap_residual_exclusive` of its own: a thin
 tube whose foot is hidden behind a goblet adds little IoU), and does not stand inside one
-already placed (`overlap_min_separation`). Shared pixels go to the nearest object (lowest
+already placed (`overlap_min_separation`). Where that leaves the silhouette explained less
+than `overlap_min_gain` short of whole, the same is tried from each other model's best
+single placement that fits at least `overlap_other_first` as well, and wins where it
+explains more, by `overlap_other_gain` for each object it uses beyond the first try's (a beaker with a tube behind it may be fitted best by a
+wider goblet alone, to which nothing adds). Shared pixels go to the nearest object (lowest
 foot in the image: glass in front), the rest to the object whose silhouette holds them or
 lies nearest.
 """
@@ -165,8 +169,43 @@ def explain_silhouette(mask: np.ndarray, bbox: tuple[int, int, int, int], plane:
         return ModelFit(0.0, [mask])
     shapes = [t.shape for t in templates]
     first_iou, first, which = _best_single(reduced.small, shapes, config.overlap_min_exclusive)
-    placed = [(first, templates[which])]
-    explained_iou = first_iou
+    placed, explained_iou = _added_to((first, templates[which]), first_iou, reduced, templates,
+                                      plane, K, config)
+    if 1.0 - explained_iou >= config.overlap_min_gain:  # another first object may do better
+        for start, start_iou in _other_firsts(reduced.small, templates, placed[0][1].model,
+                                              config.overlap_min_exclusive):
+            if start_iou < config.overlap_other_first * first_iou:
+                continue  # not a first object: a thin tube alone fits a wide silhouette poorly
+            others, others_iou = _added_to(start, start_iou, reduced, templates, plane, K,
+                                           config)
+            extra = max(len(others) - len(placed), 0)  # each extra object must earn its gain
+            if others_iou > explained_iou + extra * config.overlap_other_gain:
+                placed, explained_iou = others, others_iou
+    alone = _placement(first, templates[which], first_iou, reduced, plane, K)
+    if len(placed) == 1:
+        return ModelFit(explained_iou, [mask], [alone] if alone else [])
+    # nearest first: the silhouette whose foot is lowest in the image stands in front
+    placed.sort(key=lambda p: -np.flatnonzero(p[0].any(axis=1)).max())
+    crop = reduced.crop
+    x0, y0 = reduced.bbox[:2]
+    pieces = [_to_frame(piece, crop, mask.shape, (y0, x0))
+              for piece in _assign(crop, [_full(shape, crop.shape) for shape, _ in placed])]
+    if any(np.count_nonzero(p) < config.min_area for p in pieces):
+        return ModelFit(first_iou, [mask], [alone] if alone else [])
+    placements = [_placement(shape, template, explained_iou, reduced, plane, K)
+                  for shape, template in placed]
+    if any(p is None for p in placements):
+        return ModelFit(first_iou, [mask], [alone] if alone else [])
+    return ModelFit(explained_iou, pieces, placements)
+
+
+def _added_to(start: tuple[np.ndarray, _Template], start_iou: float, reduced: _Crop,
+              templates: list[_Template], plane: TablePlane, K: np.ndarray,
+              config: DetectionConfig) -> tuple[list[tuple[np.ndarray, _Template]], float]:
+    """From one placed object, objects added while each explains the silhouette clearly
+    better (or covers what the others leave) and stands apart from those placed."""
+    shapes = [t.shape for t in templates]
+    placed, explained_iou = [start], start_iou
     while (len(placed) < config.overlap_max_objects
            and 1.0 - explained_iou >= config.overlap_min_gain):
         union = np.logical_or.reduce([shape for shape, _ in placed])
@@ -184,22 +223,20 @@ def explain_silhouette(mask: np.ndarray, bbox: tuple[int, int, int, int], plane:
             break  # it would stand inside an object already placed: not a second object
         placed.append(candidate)
         explained_iou = next_iou
-    alone = _placement(first, placed[0][1], first_iou, reduced, plane, K)
-    if len(placed) == 1:
-        return ModelFit(explained_iou, [mask], [alone] if alone else [])
-    # nearest first: the silhouette whose foot is lowest in the image stands in front
-    placed.sort(key=lambda p: -np.flatnonzero(p[0].any(axis=1)).max())
-    crop = reduced.crop
-    x0, y0 = reduced.bbox[:2]
-    pieces = [_to_frame(piece, crop, mask.shape, (y0, x0))
-              for piece in _assign(crop, [_full(shape, crop.shape) for shape, _ in placed])]
-    if any(np.count_nonzero(p) < config.min_area for p in pieces):
-        return ModelFit(first_iou, [mask], [alone] if alone else [])
-    placements = [_placement(shape, template, explained_iou, reduced, plane, K)
-                  for shape, template in placed]
-    if any(p is None for p in placements):
-        return ModelFit(first_iou, [mask], [alone] if alone else [])
-    return ModelFit(explained_iou, pieces, placements)
+    return placed, explained_iou
+
+
+def _other_firsts(small: np.ndarray, templates: list[_Template], but: PoseModel,
+                  overlap: float) -> list[tuple[tuple[np.ndarray, _Template], float]]:
+    """Each other model's best single placement (over its yaws), with its IoU."""
+    best: dict[str, tuple[tuple[np.ndarray, _Template], float]] = {}
+    for template in templates:
+        if template.model.name == but.name:
+            continue
+        iou, placed, _ = _best_single(small, [template.shape], overlap)
+        if template.model.name not in best or iou > best[template.model.name][1]:
+            best[template.model.name] = ((placed, template), iou)
+    return list(best.values())
 
 
 def _foot_centre(placed: np.ndarray, model: PoseModel, reduced: _Crop, plane: TablePlane,
