@@ -8,9 +8,10 @@ lowest pixel meets the table, as wide as the rays of its rows' end pixels spread
 the vertical plane through its axis (not the region's width in pixels: a tall object off
 the image's centre leans in the image, and its box is wider than it), each row's left end
 taken past the projector's shadow (the table left of a near object, which the Kinect's
-projector, beside its camera, does not light, is a hole joined to it), as tall as its top
-pixel's ray runs above the table at the axis (or `TOP_READ_BEHIND` behind the front,
-where the axis lies farther). Cylinders are in the camera frame, standing along the
+projector, beside its camera, does not light, is a hole joined to it), as tall as the ray
+through the middle of its top pixels runs above the table at the axis (or
+`TOP_READ_BEHIND` behind the front, where the axis lies farther; a leaning bottle's neck,
+its top, lies far off its box's middle). Cylinders are in the camera frame, standing along the
 table's up.
 """
 
@@ -83,7 +84,9 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
             lit = _out_of_shadow(ends, K, plane, axis, away)
             radius, side = _spread(lit, K, axis, away, np.cross(frame.up, away))
         foot = front + radius * away + side * np.cross(frame.up, away)
-        top_ray = np.linalg.solve(K, np.array([x + 0.5 * w, float(y), 1.0]))
+        top = cols[rows == 0].mean() + x + 0.5  # its top pixels' middle (a leaning object's
+        # top is not above its box's middle)
+        top_ray = np.linalg.solve(K, np.array([top, float(y), 1.0]))
         # the top pixel's ray where it passes a vertical line behind the front: the axis,
         # or nearer, where the ray runs higher (closest approach)
         read_at = front + min(radius, TOP_READ_BEHIND) * away

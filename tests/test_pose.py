@@ -279,3 +279,28 @@ def test_the_projectors_shadow_left_of_a_dark_bottle_does_not_widen_it() -> None
     (found,) = occupied_cylinders(depth, K, plane)
     assert 0.0325 <= found.radius < 0.0325 * 1.12
     assert np.linalg.norm(found.foot - pose[:3, 3]) < 0.006
+
+
+def test_a_necked_bottle_at_a_wide_views_side_is_as_tall_as_it_stands() -> None:
+    """Seen at the side of a Kinect-wide view, a necked dark bottle leans: its neck, the top
+    pixels, is far off its box's middle. Its top is read through the neck's pixels, not
+    the box's middle (there the ray passes the axis 1.5–2 cm lower)."""
+    from perception import occupied_cylinders
+
+    plane = _table()
+    wide = np.array([[262.5, 0, 159.5], [0, 262.5, 119.5], [0, 0, 1]])  # a Kinect's 63° view
+    vv, uu = np.mgrid[:SHAPE[0], :SHAPE[1]]
+    rays = np.stack([(uu - 159.5) / 262.5, (vv - 119.5) / 262.5, np.ones(SHAPE)], -1)
+    table = (-plane.offset / (rays @ plane.normal) * rays[..., 2]).astype(np.float32)
+    bottle = PoseModel.from_profile("bottle", np.array(
+        [[0.0325, 0.0], [0.0325, 0.18], [0.012, 0.2], [0.012, 0.25]]))
+    for u in (35, 280):
+        ray = np.array([(u - 159.5) / 262.5, (225 - 119.5) / 262.5, 1.0])
+        pose = upright_pose((-plane.offset / (plane.normal @ ray)) * ray, plane.frame)
+        shape, (row, col) = silhouette(bottle, pose, wide)
+        hole = np.zeros(SHAPE, bool)
+        hole[row:row + shape.shape[0], col:col + shape.shape[1]] = shape
+        depth = table.copy()
+        depth[hole] = np.nan
+        (found,) = occupied_cylinders(depth, wide, plane)
+        assert 0.24 < found.height < 0.27, u
