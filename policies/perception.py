@@ -44,14 +44,16 @@ TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken
 # the front of the base (a table top reaches over a PR2 standing at it)
 LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
 MAX_LOOKS = 2  # drives to look again an episode at most: closer, then from another side
-NEW_SIDE = np.radians(60)  # a look from another side faces at least this far off the last
+NEW_SIDE = np.radians(60)  # a look from another side faces at least this far off every
 SIDE_LOOK_SHIFTS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # m a look from another side moves its spot
 LOOK_TABLE_TOLERANCE = 0.02  # m: a look must be out of reach from here with the table's
 # front edge this much nearer or farther (else the env, on the real table, grasps there)
-UNSEEN_BACK = 0.5  # m: and reached from a stand with the back edge this much farther (the
-# view often ends before it: the perceived table is short; its sides are symmetric, seen)
-MAX_ACTIONS = MAX_LOOKS + 2  # grasp_pose actions an episode at most: the looks, a drive to
-# a stand, the grasp
+UNSEEN_BACK = 0.25  # m: and reached from a stand with the back edge this much farther (the
+# view often ends before it, 0.16 m short in the median from the start: the perceived table
+# is short; its sides are symmetric, seen). Farther, and no look from the back is sent for
+# a target in the middle band
+MAX_ACTIONS = MAX_LOOKS + 3  # grasp_pose actions an episode at most: the looks, two drives
+# to a stand (the view from the first may show its grasp blocked), the grasp
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
 SAME_MATCH = 0.05  # score: objects recognised as the target model this near the best match
 # are equally it (the nearest is grasped); worse ones are other glass taken for it
@@ -128,6 +130,7 @@ class PerceptionGraspPolicy:
         self._seen_spots: list[tuple[float, float]] = []  # where it saw things on the table
         self._driven_for: PerceivedObject | None = None  # the target it last drove to grasp
         self._looks = 0
+        self._headings: list[float] = []  # the base headings of the views so far
         self.looking = False  # the last action drives closer to look, it grasps nothing
 
     def __call__(self, observation: dict, info: object = None) -> np.ndarray | None:
@@ -199,17 +202,20 @@ class PerceptionGraspPolicy:
 
     def _look_from_another_side(self, perception: Perception, observation: dict,
                                 spot: np.ndarray) -> Choice | None:
-        """A drive to a stand facing the table from another side (at least `NEW_SIDE` off
-        the heading now) whose head looks at `spot`: glass hidden behind glass, or merged
-        with it in the image, stands apart seen across the line it was seen along. The
-        spot is moved along a table axis towards that side until only a stand there
+        """A drive to a stand facing the table from a side it has not looked from (at least
+        `NEW_SIDE` off each heading of its views) whose head looks at `spot`: glass hidden
+        behind glass, or merged with it in the image, stands apart seen across the line it
+        was seen along; a side it looked from would show the same. The spot is moved along a table axis towards that side until only a stand there
         reaches it (from here the env would grasp, not drive)."""
-        heading = _heading(np.asarray(observation["base_pose"], dtype=float))
         x, y = spot
         return self._drive_to_look(perception, observation, [
             ((x - shift * np.cos(yaw), y - shift * np.sin(yaw)), yaw, True)
             for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi)
-            if _turn(yaw, heading) >= NEW_SIDE for shift in SIDE_LOOK_SHIFTS])
+            if self._new_side(yaw) for shift in SIDE_LOOK_SHIFTS])
+
+    def _new_side(self, heading: float) -> bool:
+        """Whether a stand facing `heading` looks from a side none of its views looked from."""
+        return all(_turn(heading, seen) >= NEW_SIDE for seen in self._headings)
 
     def _drive_to_look(self, perception: Perception, observation: dict,
                        looks: list[tuple[tuple[float, float], float, bool]]) -> Choice | None:
@@ -240,7 +246,7 @@ class PerceptionGraspPolicy:
                                          self.arm, True)
                 if deeper is None or deeper.stand is None:
                     continue  # no stand might reach it there
-            if not new_side or _turn(_heading(choice.stand.pose), _heading(base)) >= NEW_SIDE:
+            if not new_side or self._new_side(_heading(choice.stand.pose)):
                 choices[yaw] = choice
         if not choices:
             return None
@@ -249,6 +255,7 @@ class PerceptionGraspPolicy:
         return min(choices.values(), key=lambda c: path_length(list(c.path)))
 
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
+        self._headings.append(_heading(np.asarray(observation["base_pose"], dtype=float)))
         if self.base_motion and perception.table is not None:  # the table of every view
             self._seen_table = _union(self._seen_table, perception.table)
             self._back_seen = self._back_seen or perception.back_seen

@@ -210,13 +210,38 @@ def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_sid
     assert policy._plan(seen, observation).stand is not None  # a new episode looks again
 
 
-def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() -> None:
-    """The view often ends before the table's back edge. A look planned on such a short
-    table must still be one the env answers by driving on the real table (not by a grasp
-    from here that its IK misses): checked with the back edge farther and the front edge
-    ±2 cm."""
+def test_a_look_from_another_side_faces_a_side_no_view_was_taken_from() -> None:
+    """Glass hidden from two views stays hidden from their sides: the look from another
+    side faces at least `NEW_SIDE` off every heading the robot has looked from, not only
+    off the heading it stands at now."""
     from perception.detection.detector import Detection
-    from policies.perception import Perception
+    from policies.perception import NEW_SIDE, Perception, _heading, _turn
+    from transgrasp_env.control import Obstacle
+    from transgrasp_env.scene import Table
+
+    observation = _start_with_base_motion()
+    seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}), objects=(),
+                      obstacles=(Obstacle(0.9, -0.35, 0.04, 0.9),), table=Table())
+    def side_look(history: list[float]) -> float:
+        policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
+        policy._looks, policy._headings = 1, list(history)  # it looks from another side
+        choice = policy._plan(seen, observation)
+        assert policy.looking and choice.stand is not None
+        return _heading(choice.stand.pose)
+
+    first = side_look([])  # the nearest other side
+    assert _turn(first, 0.0) >= NEW_SIDE
+    then = side_look([first])  # a view from that side was taken before the start's
+    assert _turn(then, 0.0) >= NEW_SIDE and _turn(then, first) >= NEW_SIDE
+
+
+def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() -> None:
+    """The view often ends before the table's back edge (from the start, 0.16 m short of it
+    in the median). A look planned on a table up to `UNSEEN_BACK` short must still be
+    one the env answers by driving on the real table (not by a grasp from here that its IK
+    misses): checked with the back edge farther and the front edge ±2 cm."""
+    from perception.detection.detector import Detection
+    from policies.perception import UNSEEN_BACK, Perception
     from transgrasp_env.control import Obstacle
     from transgrasp_env.control.stand_choice import executor_choice
     from transgrasp_env.objects import Grasp
@@ -227,7 +252,7 @@ def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() 
     for spots in ([(0.6, 0.0), (0.62, 0.1)], [(0.9, 0.3), (1.0, -0.2), (0.7, 0.0)]):
         seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}),
                           objects=(), obstacles=tuple(Obstacle(x, y, 0.04, 0.9) for x, y in spots),
-                          table=Table(depth=0.8))  # the real one is 1.2 m deep
+                          table=Table(depth=Table().depth - UNSEEN_BACK))
         policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
         policy._looks = 1  # nothing far: it looks from another side
         look = policy._plan(seen, observation)
