@@ -376,6 +376,29 @@ def test_a_tube_mostly_hidden_behind_a_beaker_is_split_off_by_what_it_leaves() -
                                   by_gain_alone).pieces) == 1
 
 
+GOBLET = PoseModel.from_profile("goblet", np.array(
+    [[0.035, 0.0], [0.035, 0.004], [0.005, 0.008], [0.005, 0.07], [0.035, 0.09], [0.04, 0.17]]))
+
+
+def test_a_tube_in_front_of_a_goblet_is_split_off_by_its_foot_below_the_goblets() -> None:
+    """A thin tube in front of a goblet, half hidden in its silhouette, adds too little IoU
+    to count; what the goblet leaves is mostly below its foot, the tube's foot: split off
+    where the pair explains the silhouette well, left whole where that is not asked."""
+    plane = _table()
+    goblet, tube = _standing(GOBLET, 150, 190, plane), _standing(TUBE, 154, 210, plane)
+    merged = goblet | tube
+    assert 0.4 < np.count_nonzero(tube & ~goblet) / np.count_nonzero(tube) < 0.5
+    models = (GOBLET, BEAKER, TUBE)
+    fit = explain_silhouette(merged, _box(merged), plane, K, models, CONFIG)
+    assert [p.model.name for p in fit.placements] == ["tube", "goblet"]  # nearest first
+    assert fit.iou > CONFIG.overlap_front_min_fit
+    assert _iou(fit.pieces[0], tube) > 0.65 and _iou(fit.pieces[1], goblet & ~tube) > 0.85
+    for placement, model, (u, v) in zip(fit.placements, (TUBE, GOBLET), ((154, 210), (150, 190))):
+        assert np.linalg.norm(placement.camera_from_object[:3, 3] - _foot(model, u, v, plane)) < 0.015
+    demanding = dataclasses.replace(CONFIG, overlap_front_min_fit=min(fit.iou + 0.01, 1.0))
+    assert len(explain_silhouette(merged, _box(merged), plane, K, models, demanding).pieces) == 1
+
+
 def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> None:
     """A beaker with a tube just behind it makes a silhouette a wider jar fits better than
     either alone, and nothing adds to the jar; starting from the beaker, the tube

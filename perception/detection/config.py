@@ -46,6 +46,10 @@ class DetectionConfig:
     overlap_min_residual: float = 0.85  # ADDED: or the second covering this much of what the
     overlap_residual_exclusive: float = 0.33  # others leave, with this much of its own (a
     # thin test tube mostly hidden behind a goblet adds little IoU)
+    overlap_front_min_fit: float = 0.8  # ADDED: where what is left lies below the placed
+    overlap_front_min_gain: float = 0.05  # objects (a tube in front, its foot lower), the
+    # objects together must explain this much IoU, and this much more (else it was more
+    # often the placed object's own foot or a neighbour's strip that the fit missed)
     overlap_other_first: float = 0.6  # ADDED: where the best single fit leaves much, the fit
     # is tried again from each other model fitting at least this share as well
     overlap_other_gain: float = 0.13  # ADDED: ... and wins explaining this much more IoU per
@@ -136,7 +140,8 @@ class DetectionConfig:
         if self.overlap_fit_size < 8:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
-        for name in ("overlap_min_exclusive", "overlap_min_residual",
+        for name in ("overlap_min_exclusive", "overlap_min_residual", "overlap_front_min_fit",
+                     "overlap_front_min_gain",
                      "overlap_residual_exclusive", "overlap_other_first", "overlap_other_gain",
                      "overlap_min_fit", "join_weak_fit",
                      "unlit_min_fit",

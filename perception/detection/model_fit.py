@@ -14,9 +14,10 @@ second (and a third, up to `overlap_max_objects`) is added while it explains the
 silhouette clearly better (`overlap_min_gain` in IoU) and adds enough of its own
 (`overlap_min_exclusive` of its area outside the others), or explains nearly all the
 others leave (`overlap_min_residual`, with `overlap_residual_exclusive` of its own: a thin
-tube whose foot is hidden behind a goblet adds little IoU), and does not stand inside one
-already placed (`overlap_min_separation`). Where that leaves the silhouette explained less
-than `overlap_min_gain` short of whole, the same is tried from each other model's best
+tube whose foot is hidden behind a goblet adds little IoU; one in front, whose foot shows
+below the goblet's, only where the two explain the silhouette well, `overlap_front_*`),
+and does not stand inside one already placed (`overlap_min_separation`). Where that
+leaves the silhouette explained less than `overlap_min_gain` short of whole, the same is tried from each other model's best
 single placement that fits at least `overlap_other_first` as well, and wins where it
 explains more, by `overlap_other_gain` for each object it uses beyond the first try's (a beaker with a tube behind it may be fitted best by a
 wider goblet alone, to which nothing adds). Shared pixels go to the nearest object (lowest
@@ -212,11 +213,14 @@ def _added_to(start: tuple[np.ndarray, _Template], start_iou: float, reduced: _C
         next_iou, next_one, which = _best_next(reduced.small, union, shapes,
                                                config.overlap_min_exclusive)
         if next_one is None or next_iou - explained_iou < config.overlap_min_gain:
-            next_iou, next_one, which = _best_residual(
+            next_iou, next_one, which, in_front = _best_residual(
                 reduced.small, union, shapes, config.overlap_residual_exclusive,
                 config.overlap_min_residual, config.min_area * reduced.scale ** 2)
             if next_one is None:
                 break
+            if in_front and (next_iou < config.overlap_front_min_fit
+                             or next_iou - explained_iou < config.overlap_front_min_gain):
+                break  # more often a part of the placed object's that its fit missed
         candidate = (next_one, templates[which])
         if not all(_apart(candidate, other, reduced, plane, K, config.overlap_min_separation)
                    for other in placed):
@@ -337,17 +341,20 @@ def _best_next(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray
 
 def _best_residual(small: np.ndarray, placed: np.ndarray, templates: list[np.ndarray],
                    min_exclusive: float, min_share: float, min_left: float
-                   ) -> tuple[float, np.ndarray | None, int]:
+                   ) -> tuple[float, np.ndarray | None, int, bool]:
     """The placed template that covers the most of the silhouette `placed` leaves, at least
     `min_share` of it (which is at least `min_left` px), with at least `min_exclusive` of its
-    own area there; the IoU of the union, it, and which template it is. Only where most of
-    what is left rises above the placed objects: an object standing behind shows above
-    them; what is left beside or below them is a part of theirs the fit missed."""
+    own area there; the IoU of the union, it, which template it is, and whether it stands in
+    front. Only where most of what is left rises above the placed objects (an object standing
+    behind shows above them) or lies below them (a thin object in front shows its foot below
+    theirs); what is left beside them is a part of theirs the fit missed."""
     left = small & ~placed
     left_area = float(np.count_nonzero(left))
-    top = int(np.flatnonzero(placed.any(axis=1))[0])
-    if left_area < max(min_left, 1.0) or np.count_nonzero(left[:top]) < 0.5 * left_area:
-        return -1.0, None, -1
+    rows = np.flatnonzero(placed.any(axis=1))
+    above = np.count_nonzero(left[:rows[0]])
+    below = np.count_nonzero(left[rows[-1] + 1:])
+    if left_area < max(min_left, 1.0) or max(above, below) < 0.5 * left_area:
+        return -1.0, None, -1, False
     either = small | placed
     covered, union = float(np.count_nonzero(small & placed)), float(np.count_nonzero(either))
     best_gain, best, best_iou, which = -1.0, None, -1.0, -1
@@ -362,7 +369,7 @@ def _best_residual(small: np.ndarray, placed: np.ndarray, templates: list[np.nda
             outside = area - float(_match(either, template, min_exclusive)[at])
             best_gain, best_iou = float(gained[at]), (covered + gained[at]) / (union + outside)
             best, which = _placed(template, at, small.shape, min_exclusive), index
-    return float(best_iou), best, which
+    return float(best_iou), best, which, below > above
 
 
 def _full(small_piece: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
