@@ -92,7 +92,8 @@ class PerceptionGraspPolicy:
     "grasp_pose"`) to a `grasp_pose` action, or None when there is nothing it can grasp.
 
     `target`: "nearest" recognised glass object, or a model name (the object recognised as
-    it best: the nearest of those within `SAME_MATCH` of the best score). `models`: the
+    it best: the nearest of those within `SAME_MATCH` of the best score; where that has no
+    grasp, the others recognised as it, best match first). `models`: the
     glass objects that may be on the table (names or `PoseModel`s of library objects, whose
     taught grasps it uses). After each call `last_perception` holds what it saw and
     `last_plan` the plan, or the `PlanFailure` that says why there is none (`not_detected`,
@@ -278,7 +279,34 @@ class PerceptionGraspPolicy:
                 if look is not None:
                     return look
             return PlanFailure(self.target, "not_detected", f"found {found}")
-        target = self.last_target = min(candidates, key=lambda o: o.distance)
+        first = min(candidates, key=lambda o: o.distance)
+        seen_before = self._seen_obstacles
+        choice = self._plan_for(first, perception, observation, table)
+        if (isinstance(choice, PlanFailure) and choice.reason == "blocked" and self.base_motion
+                and self._looks < MAX_LOOKS):  # its neighbours, seen from another side
+            look = self._look_from_another_side(perception, observation,
+                                                first.world_from_object[:2, 3])
+            if look is not None:
+                return look
+        if isinstance(choice, PlanFailure) and self.target != "nearest":
+            # the next best recognised as it: the best match may be other glass taken for it
+            others = sorted((o for o in perception.objects
+                             if o.model == self.target and o is not first),
+                            key=lambda o: -o.score)
+            seen_first = self._seen_obstacles
+            for other in others:
+                self._seen_obstacles = seen_before
+                alternative = self._plan_for(other, perception, observation, table)
+                if not isinstance(alternative, PlanFailure):
+                    return alternative
+            self.last_target, self._seen_obstacles = first, seen_first
+        return choice
+
+    def _plan_for(self, target: PerceivedObject, perception: Perception, observation: dict,
+                  table: Table) -> Choice | PlanFailure:
+        """A grasp of `target` clear of everything else perceived (with `base_motion`, and
+        remembered); sets `last_target`."""
+        self.last_target = target
         definition = load_object(target.model)
         others = _view_obstacles(perception, but=target)
         position = target.world_from_object[:2, 3]
@@ -298,15 +326,9 @@ class PerceptionGraspPolicy:
         placed = PlacedObject(name=target.model, kind=target.model,
                               optical_class="glass", pose=target.world_from_object,
                               distance=target.distance, definition=definition)
-        choice = plan_with_stands(table, np.asarray(observation["base_pose"], float),
-                                  observation["joint_pos"], placed, target.world_from_object,
-                                  others, self.arm, self.base_motion, TABLE_MARGIN)
-        if (isinstance(choice, PlanFailure) and choice.reason == "blocked" and self.base_motion
-                and self._looks < MAX_LOOKS):  # its neighbours, seen from another side
-            look = self._look_from_another_side(perception, observation, position)
-            if look is not None:
-                return look
-        return choice
+        return plan_with_stands(table, np.asarray(observation["base_pose"], float),
+                                observation["joint_pos"], placed, target.world_from_object,
+                                others, self.arm, self.base_motion, TABLE_MARGIN)
 
 
 def _heading(pose: np.ndarray) -> float:

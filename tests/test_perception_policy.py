@@ -340,6 +340,36 @@ def test_the_target_is_the_best_match_of_its_model_not_other_glass_taken_for_it(
     assert policy.last_target is alike
 
 
+def test_where_the_best_match_has_no_grasp_the_next_recognised_as_the_target_is_tried() -> None:
+    """The best match out of reach (other glass taken for the target, or the target seen
+    too far): the worse match that can be grasped is; where none can, the best match's
+    failure is what the policy says."""
+    from perception.detection.detector import Detection
+    from policies.perception import Perception, PerceivedObject
+    from transgrasp_env.control import PlanFailure
+    from transgrasp_env.scene import Table
+
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+
+    def beaker(x: float, y: float, score: float) -> PerceivedObject:
+        pose = np.eye(4)
+        pose[:3, 3] = [x, y, Table().height]
+        return PerceivedObject("beaker_250ml", pose, score, None, pose)
+
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    out_of_reach, reachable = beaker(1.15, 0.0, 0.95), beaker(0.5, 0.15, 0.7)
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
+    choice = policy._plan(Perception(nothing, (out_of_reach, reachable), (), Table()),
+                          observation)
+    assert not isinstance(choice, PlanFailure) and policy.last_target is reachable
+    choice = policy._plan(Perception(nothing, (out_of_reach, beaker(1.2, 0.3, 0.7)), (),
+                                     Table()), observation)
+    assert isinstance(choice, PlanFailure) and choice.reason == "unreachable"
+    assert policy.last_target is out_of_reach
+
+
 def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen(
         monkeypatch) -> None:
     """With base motion, the target it drove to grasp may be missed in the view from the
