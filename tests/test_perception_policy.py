@@ -313,23 +313,33 @@ def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(monkeyp
         deeper.clear()
 
 
+def _start_observation() -> dict:
+    """The state observation of seed 0's start (the base at its start pose)."""
+    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
+    observation, _ = sim.reset(seed=0)
+    sim.close()
+    return observation
+
+
+def _seen_beaker(x: float, y: float, score: float):
+    """A beaker perceived standing at (x, y) on the default table, matched with `score`."""
+    from policies.perception import PerceivedObject
+    from transgrasp_env.scene import Table
+
+    pose = np.eye(4)
+    pose[:3, 3] = [x, y, Table().height]
+    return PerceivedObject("beaker_250ml", pose, score, None, pose)
+
+
 def test_the_target_is_the_best_match_of_its_model_not_other_glass_taken_for_it() -> None:
     """Two objects recognised as the target model: one matching it far worse is other glass
     taken for it and is passed over though nearer; two matching it equally well are both
     it, and the nearer is grasped."""
     from perception.detection.detector import Detection
-    from policies.perception import SAME_MATCH, Perception, PerceivedObject
+    from policies.perception import SAME_MATCH, Perception
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
-    observation, _ = sim.reset(seed=0)
-    sim.close()
-
-    def beaker(x: float, y: float, score: float) -> PerceivedObject:
-        pose = np.eye(4)
-        pose[:3, 3] = [x, y, Table().height]
-        return PerceivedObject("beaker_250ml", pose, score, None, pose)
-
+    observation, beaker = _start_observation(), _seen_beaker
     nothing = Detection(candidates=(), rejected=(), timings={})
     near, far = beaker(0.5, 0.15, 0.7), beaker(0.65, -0.15, 0.95)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
@@ -345,19 +355,11 @@ def test_where_the_best_match_has_no_grasp_the_next_recognised_as_the_target_is_
     too far): the worse match that can be grasped is; where none can, the best match's
     failure is what the policy says."""
     from perception.detection.detector import Detection
-    from policies.perception import Perception, PerceivedObject
+    from policies.perception import Perception
     from transgrasp_env.control import PlanFailure
     from transgrasp_env.scene import Table
 
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
-    observation, _ = sim.reset(seed=0)
-    sim.close()
-
-    def beaker(x: float, y: float, score: float) -> PerceivedObject:
-        pose = np.eye(4)
-        pose[:3, 3] = [x, y, Table().height]
-        return PerceivedObject("beaker_250ml", pose, score, None, pose)
-
+    observation, beaker = _start_observation(), _seen_beaker
     nothing = Detection(candidates=(), rejected=(), timings={})
     out_of_reach, reachable = beaker(1.15, 0.0, 0.95), beaker(0.5, 0.15, 0.7)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
