@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from perception import ObjectEstimate, PoseModel, detect, estimate_poses
-from perception.detection import Detection, TablePlane
+from perception.detection import Detection, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
 from transgrasp_env.control.base_planner import BASE_HALF_WIDTH, path_length
@@ -164,6 +164,12 @@ class PerceptionGraspPolicy:
         detection = detect(rgb, depth, K, models=self.models)
         estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,
                                    detection=detection)
+        if self.target != "nearest" and all(e.model != self.target for e in estimates):
+            looked = look_for(detection, K, self.models, self.target)  # glass hidden in glass
+            if looked is not detection:
+                detection = looked
+                estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,
+                                           detection=detection)
         objects = tuple(PerceivedObject(e.model, world_from_camera @ e.camera_from_object,
                                         e.score, e, base_from_camera @ e.camera_from_object)
                         for e in estimates)

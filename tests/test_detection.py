@@ -15,7 +15,10 @@ from perception.detection.candidates import depth_holes
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask, perimeter_curve
 from perception.detection.hole_split import split_holes
-from perception.detection.model_fit import explain_silhouette, feet_behind_pixel, rank_models
+from perception.detection import look_for
+from perception.detection.detector import make_candidate
+from perception.detection.model_fit import (explain_silhouette, explain_with, feet_behind_pixel,
+                                              rank_models)
 from perception.detection.table_plane import TablePlane, fit_table_plane
 from perception.pose_model import PoseModel, silhouette, upright_pose
 from perception.detection.transparency import (darkening, see_through_fraction,
@@ -397,6 +400,41 @@ def test_a_tube_in_front_of_a_goblet_is_split_off_by_its_foot_below_the_goblets(
         assert np.linalg.norm(placement.camera_from_object[:3, 3] - _foot(model, u, v, plane)) < 0.015
     demanding = dataclasses.replace(CONFIG, overlap_front_min_fit=min(fit.iou + 0.01, 1.0))
     assert len(explain_silhouette(merged, _box(merged), plane, K, models, demanding).pieces) == 1
+
+
+def test_an_object_the_task_names_is_split_off_a_silhouette_for_a_smaller_gain() -> None:
+    """A tube behind a goblet, a third of it hidden, adds less IoU than glass nothing named
+    must: detection keeps the silhouette whole. Looked for by name, it is split off and
+    placed where it stands; a name already found, or too small a gain, changes nothing."""
+    plane = _table()
+    goblet, tube = _standing(GOBLET, 150, 190, plane), _standing(TUBE, 132, 162, plane)
+    merged = goblet | tube
+    models = (GOBLET, BEAKER, TUBE)
+    free = explain_silhouette(merged, _box(merged), plane, K, models, CONFIG)
+    assert [p.model.name for p in free.placements] == ["goblet"]
+    fit = explain_with(merged, _box(merged), plane, K, models, TUBE, CONFIG)
+    assert [p.model.name for p in fit.placements] == ["goblet", "tube"]
+    assert fit.iou - free.iou >= CONFIG.look_for_min_gain
+    assert np.linalg.norm(fit.placements[1].camera_from_object[:3, 3]
+                          - _foot(TUBE, 132, 162, plane)) < 0.015
+    assert _iou(fit.pieces[1], tube & ~goblet) > 0.8
+    assert explain_with(merged, _box(merged), plane, K, models, GOBLET, CONFIG) is None
+    demanding = dataclasses.replace(CONFIG, look_for_min_gain=fit.iou - free.iou + 0.01)
+    assert explain_with(merged, _box(merged), plane, K, models, TUBE, demanding) is None
+
+    seen = Detection(candidates=(make_candidate(merged, {"model_fit": free.iou},
+                                                free.placements[0]),),
+                     rejected=(), timings={}, table=plane)
+    looked = look_for(seen, K, models, "tube")
+    assert [c.placement.model.name for c in looked.candidates] == ["goblet", "tube"]
+    assert all(c.scores["looked_for"] == 1.0 for c in looked.candidates)
+    assert look_for(seen, K, models, "goblet") is seen  # found already
+    lone = Detection(candidates=(make_candidate(goblet, {"model_fit": 1.0},
+                                                free.placements[0]),),
+                     rejected=(), timings={}, table=plane)
+    assert look_for(lone, K, models, "tube") is lone  # no silhouette hides one
+    with pytest.raises(ValueError, match="flask"):
+        look_for(seen, K, models, "flask")
 
 
 def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> None:

@@ -506,3 +506,31 @@ def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:
     assert action is not None and cause is None and chosen_right
     assert record["perceived"] == [["goblet_a", 0.7, False]]
     assert record["position_error"] == pytest.approx(0.003, abs=1e-6)
+
+
+def test_a_named_target_none_was_recognised_as_is_looked_for_in_the_glass_seen(
+        monkeypatch) -> None:
+    """Where no object was recognised as the named target, the policy looks for it hidden
+    in the silhouettes detected (`look_for`) and recognises again; a target recognised, or
+    "nearest", is not looked for."""
+    from perception import ObjectEstimate
+    from perception.detection.detector import Detection
+    from policies import perception
+
+    first, looked = (Detection(candidates=(), rejected=(), timings={}) for _ in range(2))
+    tube = ObjectEstimate("test_tube_16x150", np.eye(4), 0.9, np.zeros((4, 4), bool))
+    beaker = ObjectEstimate("beaker_250ml", np.eye(4), 0.9, np.zeros((4, 4), bool))
+    calls = []
+    monkeypatch.setattr(perception, "detect", lambda *args, **kwargs: first)
+    monkeypatch.setattr(perception, "estimate_poses", lambda *args, detection, **kwargs:
+                        [beaker] if detection is first else [beaker, tube])
+    monkeypatch.setattr(perception, "look_for", lambda detection, K, models, name:
+                        calls.append(name) or looked)
+    observation = {"rgb": np.zeros((4, 4, 3), np.uint8), "depth": np.ones((4, 4), np.float32),
+                   "camera_K": np.eye(3), "camera_pose": np.eye(4), "base_pose": np.eye(4)}
+    seen = PerceptionGraspPolicy(target="test_tube_16x150").perceive(observation)
+    assert calls == ["test_tube_16x150"] and seen.detection is looked
+    assert [o.model for o in seen.objects] == ["beaker_250ml", "test_tube_16x150"]
+    for target in ("beaker_250ml", "nearest"):
+        seen = PerceptionGraspPolicy(target=target).perceive(observation)
+        assert calls == ["test_tube_16x150"] and seen.detection is first

@@ -163,11 +163,52 @@ def explain_silhouette(mask: np.ndarray, bbox: tuple[int, int, int, int], plane:
     """`mask` (its box `bbox` = x, y, w, h) explained by up to `overlap_max_objects` of
     `models` standing on the table, and split between them."""
     reduced = _reduce(mask, bbox, config) if models else None
-    if reduced is None:
-        return ModelFit(0.0, [mask])
-    templates = _templates(models, *reduced.base, plane, K, reduced.scale)
+    templates = _templates(models, *reduced.base, plane, K, reduced.scale) if reduced else []
     if not templates:
         return ModelFit(0.0, [mask])
+    placed, explained_iou, alone = _explained(reduced, templates, plane, K, config)
+    return _split(mask, reduced, placed, explained_iou, plane, K, config) or alone
+
+
+def explain_with(mask: np.ndarray, bbox: tuple[int, int, int, int], plane: TablePlane,
+                 K: np.ndarray, models: Sequence[PoseModel], model: PoseModel,
+                 config: DetectionConfig) -> ModelFit | None:
+    """`mask` explained as `explain_silhouette` does, with one `model` added to its objects
+    where they lack it, adding `overlap_min_exclusive` of its own and standing apart from
+    them; split where that explains the silhouette `look_for_min_gain` better than without
+    it (and at least `look_for_min_fit` in all). Where a `model` is known to stand on the
+    table and none was found, a thin tube mostly hidden in a goblet's silhouette is worth
+    a smaller gain than glass nothing asked for. (A piece of a split silhouette, explained
+    alone, may show the `model` among its objects: split so where that gains as much over
+    the best single object.) None where it does not."""
+    reduced = _reduce(mask, bbox, config)
+    templates = _templates(models, *reduced.base, plane, K, reduced.scale) if reduced else []
+    own = [t for t in templates if t.model.name == model.name]
+    if not own:
+        return None
+    placed, explained_iou, alone = _explained(reduced, templates, plane, K, config)
+    if any(t.model.name == model.name for _, t in placed):
+        with_iou, without_iou = explained_iou, alone.iou
+    elif len(placed) < config.overlap_max_objects:
+        union = np.logical_or.reduce([shape for shape, _ in placed])
+        with_iou, added, which = _best_next(reduced.small, union, [t.shape for t in own],
+                                            config.overlap_min_exclusive)
+        if added is None or not all(_apart((added, own[which]), other, reduced, plane, K,
+                                           config.overlap_min_separation) for other in placed):
+            return None
+        placed, without_iou = placed + [(added, own[which])], explained_iou
+    else:
+        return None
+    if with_iou - without_iou < config.look_for_min_gain or with_iou < config.look_for_min_fit:
+        return None
+    return _split(mask, reduced, placed, with_iou, plane, K, config)
+
+
+def _explained(reduced: _Crop, templates: list[_Template], plane: TablePlane, K: np.ndarray,
+               config: DetectionConfig
+               ) -> tuple[list[tuple[np.ndarray, _Template]], float, ModelFit]:
+    """The objects placed to explain the silhouette, their IoU together, and the fit of the
+    best single object alone (the whole silhouette its piece)."""
     shapes = [t.shape for t in templates]
     first_iou, first, which = _best_single(reduced.small, shapes, config.overlap_min_exclusive)
     placed, explained_iou = _added_to((first, templates[which]), first_iou, reduced, templates,
@@ -182,21 +223,31 @@ def explain_silhouette(mask: np.ndarray, bbox: tuple[int, int, int, int], plane:
             extra = max(len(others) - len(placed), 0)  # each extra object must earn its gain
             if others_iou > explained_iou + extra * config.overlap_other_gain:
                 placed, explained_iou = others, others_iou
-    alone = _placement(first, templates[which], first_iou, reduced, plane, K)
+    single = _placement(first, templates[which], first_iou, reduced, plane, K)
+    alone = ModelFit(explained_iou if len(placed) == 1 else first_iou, [reduced.mask],
+                     [single] if single else [])
+    return placed, explained_iou, alone
+
+
+def _split(mask: np.ndarray, reduced: _Crop, placed: list[tuple[np.ndarray, _Template]],
+           explained_iou: float, plane: TablePlane, K: np.ndarray, config: DetectionConfig
+           ) -> ModelFit | None:
+    """The silhouette split between the placed objects (nearest first); None where there is
+    one, or a piece would be under `min_area` or stand off the table."""
     if len(placed) == 1:
-        return ModelFit(explained_iou, [mask], [alone] if alone else [])
+        return None
     # nearest first: the silhouette whose foot is lowest in the image stands in front
-    placed.sort(key=lambda p: -np.flatnonzero(p[0].any(axis=1)).max())
+    placed = sorted(placed, key=lambda p: -np.flatnonzero(p[0].any(axis=1)).max())
     crop = reduced.crop
     x0, y0 = reduced.bbox[:2]
     pieces = [_to_frame(piece, crop, mask.shape, (y0, x0))
               for piece in _assign(crop, [_full(shape, crop.shape) for shape, _ in placed])]
     if any(np.count_nonzero(p) < config.min_area for p in pieces):
-        return ModelFit(first_iou, [mask], [alone] if alone else [])
+        return None
     placements = [_placement(shape, template, explained_iou, reduced, plane, K)
                   for shape, template in placed]
     if any(p is None for p in placements):
-        return ModelFit(first_iou, [mask], [alone] if alone else [])
+        return None
     return ModelFit(explained_iou, pieces, placements)
 
 
