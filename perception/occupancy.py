@@ -9,11 +9,10 @@ the vertical plane through its axis (not the region's width in pixels: a tall ob
 the image's centre leans in the image, and its box is wider than it), each row's left end
 taken past the projector's shadow (the table left of a near object, which the Kinect's
 projector, beside its camera, does not light, is a hole joined to it), as tall as the ray
-through the middle of its top pixels runs above the table over the top's far rim: the axis
-(or `TOP_READ_BEHIND` behind the front, where the axis lies farther; a leaning bottle's
-neck, its top, lies far off its box's middle) plus the top's radius as the rows nearest the
-top show it (a mug's rim, a bottle's neck). Cylinders are in the camera frame, standing
-along the table's up.
+through the middle of its top pixels runs above the table at the axis (or
+`TOP_READ_BEHIND` behind the front, where the axis lies farther; a leaning bottle's neck,
+its top, lies far off its box's middle). Cylinders are in the camera frame, standing along the
+table's up.
 """
 
 from __future__ import annotations
@@ -73,8 +72,7 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
             continue
         rows, cols = np.nonzero(labels[y:y + h, x:x + w] == label)
         bottom = rows.max()
-        front = _on_table(float(cols[rows >= bottom - 1].mean() + x + 0.5), float(bottom + y + 1),
-                          plane, K)  # the lowest pixel's lower edge: the region's nearest point
+        front = _on_table(float(cols[rows >= bottom - 1].mean() + x), float(bottom + y), plane, K)
         if front is None:  # not standing on the table (the floor, beyond the table's edge)
             continue
         away = front - (front @ frame.up) * frame.up  # from the camera, along the table
@@ -89,27 +87,13 @@ def occupied_cylinders(depth: np.ndarray, K: np.ndarray, plane: TablePlane,
         top = cols[rows == 0].mean() + x + 0.5  # its top pixels' middle (a leaning object's
         # top is not above its box's middle)
         top_ray = np.linalg.solve(K, np.array([top, float(y), 1.0]))
-        # the top pixel's ray where it passes a vertical line behind the front: the top's
-        # back rim, the axis (or nearer, where the ray runs higher: closest approach) plus
-        # the top's own radius
-        axis = front + min(radius, TOP_READ_BEHIND) * away
-        read_at = axis + _top_radius(lit, K, axis, away, frame.up, top_ray, radius) * away
+        # the top pixel's ray where it passes a vertical line behind the front: the axis,
+        # or nearer, where the ray runs higher (closest approach)
+        read_at = front + min(radius, TOP_READ_BEHIND) * away
         t = _closest_on_ray(top_ray, read_at, frame.up)
         height = float((t * top_ray - read_at) @ frame.up)
         cylinders.append(Cylinder(foot=foot, radius=float(radius), height=max(height, 0.01)))
     return cylinders
-
-
-def _top_radius(lit: np.ndarray, K: np.ndarray, axis: np.ndarray, away: np.ndarray,
-                up: np.ndarray, top_ray: np.ndarray, radius: float) -> float:
-    """The radius of an object's top as its rows nearest the top show it: half their spread
-    over the rows a flat top of `radius`, seen along `top_ray`, fills (a mug's rim fills them
-    all; a bottle's neck is narrower), at most `radius` and `TOP_READ_BEHIND`."""
-    rows = len(lit) // 2
-    sine = max(0.0, -float(top_ray @ up) / float(np.linalg.norm(top_ray)))
-    count = min(rows, 1 + int(round(radius * sine * K[1, 1] / float(axis[2]))))
-    ends = np.vstack([lit[:count], lit[rows:rows + count]])
-    return min(_spread(ends, K, axis, away, np.cross(up, away))[0], radius, TOP_READ_BEHIND)
 
 
 def _row_ends(rows: np.ndarray, cols: np.ndarray) -> np.ndarray:

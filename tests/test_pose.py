@@ -281,23 +281,6 @@ def test_the_projectors_shadow_left_of_a_dark_bottle_does_not_widen_it() -> None
     assert np.linalg.norm(found.foot - pose[:3, 3]) < 0.006
 
 
-def test_a_flat_topped_object_is_bounded_as_tall_as_it_stands() -> None:
-    """A dark mug's top pixels are its rim's far side: read there, not over its axis (where
-    the ray runs a radius' worth of descent higher, 3 cm here), its cylinder is about as tall as
-    the mug, so a tilted approach may pass over it. Its foot stands on the mug's."""
-    from perception import occupied_cylinders
-
-    plane = _table()
-    depth = _table_depth(plane)
-    pose = _on_table(plane, 160, 180)
-    mug = PoseModel.from_profile("mug", np.array([[0.039, 0.0], [0.039, 0.095]]))
-    depth[_mask(mug, pose)] = np.nan
-    (found,) = occupied_cylinders(depth, K, plane)
-    assert 0.095 - 0.005 < found.height < 0.095 + 0.012
-    assert 0.039 <= found.radius < 0.039 * 1.15
-    assert np.linalg.norm(found.foot - pose[:3, 3]) < 0.008
-
-
 def test_a_necked_bottle_at_a_wide_views_side_is_as_tall_as_it_stands() -> None:
     """Seen at the side of a Kinect-wide view, a necked dark bottle leans: its neck, the top
     pixels, is far off its box's middle. Its top is read through the neck's pixels, not
