@@ -57,6 +57,10 @@ MAX_ACTIONS = MAX_LOOKS + 3  # grasp_pose actions an episode at most: the looks,
 LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
 SAME_MATCH = 0.05  # score: objects recognised as the target model this near the best match
 # are equally it (the nearest is grasped); worse ones are other glass taken for it
+TIGHTENED = ((0.003, 0.01), (0.003, 0.02), (0.003, 0.03))  # (m narrower, m lower): where
+# every grasp is blocked, each region's bounding cylinder is taken so much smaller, step by
+# step, and planned again (lone black or steel distractors come out 2-3 mm wider and 0.8-3.2
+# cm taller than they are, median per kind; the corridor passes 4 cm over a top)
 
 
 @dataclass(frozen=True)
@@ -288,6 +292,7 @@ class PerceptionGraspPolicy:
         first = min(candidates, key=lambda o: o.distance)
         seen_before = self._seen_obstacles
         choice = self._plan_for(first, perception, observation, table)
+        seen_first = self._seen_obstacles
         if (isinstance(choice, PlanFailure) and choice.reason == "blocked" and self.base_motion
                 and self._looks < MAX_LOOKS):  # its neighbours, seen from another side
             look = self._look_from_another_side(perception, observation,
@@ -299,22 +304,31 @@ class PerceptionGraspPolicy:
             others = sorted((o for o in perception.objects
                              if o.model == self.target and o is not first),
                             key=lambda o: -o.score)
-            seen_first = self._seen_obstacles
             for other in others:
                 self._seen_obstacles = seen_before
                 alternative = self._plan_for(other, perception, observation, table)
                 if not isinstance(alternative, PlanFailure):
                     return alternative
             self.last_target, self._seen_obstacles = first, seen_first
+        if isinstance(choice, PlanFailure) and choice.reason == "blocked":
+            self._seen_obstacles = seen_before  # the regions at their measured bias
+            for tightened in TIGHTENED:
+                tight = self._plan_for(first, perception, observation, table, tightened)
+                if not isinstance(tight, PlanFailure):
+                    return tight
+                self._seen_obstacles = seen_before
+            self.last_target, self._seen_obstacles = first, seen_first
         return choice
 
     def _plan_for(self, target: PerceivedObject, perception: Perception, observation: dict,
-                  table: Table) -> Choice | PlanFailure:
+                  table: Table, tightened: tuple[float, float] = (0.0, 0.0)
+                  ) -> Choice | PlanFailure:
         """A grasp of `target` clear of everything else perceived (with `base_motion`, and
-        remembered); sets `last_target`."""
+        remembered; this view's regions of holes and readings `tightened`, m narrower and
+        lower); sets `last_target`."""
         self.last_target = target
         definition = load_object(target.model)
-        others = _view_obstacles(perception, but=target)
+        others = _view_obstacles(perception, but=target, tightened=tightened)
         position = target.world_from_object[:2, 3]
         if self.base_motion:  # what earlier views showed, but the target itself
             clear = definition.profile.max_radius + REMEMBERED_MARGIN
@@ -371,11 +385,15 @@ def _to_world(cylinder: Cylinder, world_from_camera: np.ndarray) -> Obstacle:
     return Obstacle(float(foot[0]), float(foot[1]), cylinder.radius, float(foot[2] + cylinder.height))
 
 
-def _view_obstacles(perception: Perception, but: PerceivedObject | None = None
-                    ) -> list[Obstacle]:
-    """Everything one view showed on the table, `but` one recognised object, as obstacles."""
+def _view_obstacles(perception: Perception, but: PerceivedObject | None = None,
+                    tightened: tuple[float, float] = (0.0, 0.0)) -> list[Obstacle]:
+    """Everything one view showed on the table, `but` one recognised object, as obstacles;
+    each region's bounding cylinder `tightened` (m narrower, m lower)."""
+    narrower, lower = tightened
+    regions = [dataclasses.replace(o, radius=max(o.radius - narrower, 0.0), top=o.top - lower)
+               for o in perception.obstacles]
     return [_model_obstacle(o, load_object(o.model)) for o in perception.objects
-            if o is not but] + list(perception.obstacles)
+            if o is not but] + regions
 
 
 def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:

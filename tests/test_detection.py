@@ -437,6 +437,35 @@ def test_an_object_the_task_names_is_split_off_a_silhouette_for_a_smaller_gain()
         look_for(seen, K, models, "flask")
 
 
+def test_an_object_the_task_names_is_joined_from_the_pieces_it_is_seen_broken_into() -> None:
+    """A tube whose hole the Kinect breaks in three (each piece rejected): looked for by
+    name, the pieces standing one above another are joined and placed as the tube where it
+    stands; pieces side by side, or a union another model fits best, stay as they were."""
+    plane = _table()
+    tube = _standing(TUBE, 150, 200, plane)
+    rows = np.nonzero(tube.any(axis=1))[0]
+    cuts = rows.min() + (rows.max() - rows.min()) * np.array([0.35, 0.65])
+    band = np.arange(240)[:, None]
+    pieces = [tube & (band < cuts[0] - 2), tube & (band > cuts[0] + 2) & (band < cuts[1] - 2),
+              tube & (band > cuts[1] + 2)]
+    models = (GOBLET, BEAKER, TUBE)
+    assert all(_iou(p, tube) < 0.5 for p in pieces)
+    seen = Detection(candidates=(), rejected=tuple((make_candidate(p, {}), "no highlight")
+                                                   for p in pieces), timings={}, table=plane)
+    looked = look_for(seen, K, models, "tube")
+    (joined,) = looked.candidates
+    assert joined.placement.model.name == "tube" and joined.scores["pieces"] == 3.0
+    assert joined.placement.iou >= CONFIG.look_for_join_min_fit and not looked.rejected
+    assert np.linalg.norm(joined.placement.camera_from_object[:3, 3]
+                          - _foot(TUBE, 150, 200, plane)) < 0.015
+    assert look_for(seen, K, models, "beaker") is seen  # the tube fits the union best
+    apart = Detection(candidates=(), rejected=((make_candidate(pieces[0], {}), "no highlight"),
+                                              (make_candidate(np.roll(pieces[2], 60, axis=1),
+                                                              {}), "no highlight")),
+                      timings={}, table=plane)
+    assert look_for(apart, K, models, "tube") is apart
+
+
 def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> None:
     """A beaker with a tube just behind it makes a silhouette a wider jar fits better than
     either alone, and nothing adds to the jar; starting from the beaker, the tube

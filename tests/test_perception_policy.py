@@ -372,6 +372,38 @@ def test_where_the_best_match_has_no_grasp_the_next_recognised_as_the_target_is_
     assert policy.last_target is out_of_reach
 
 
+def test_where_every_grasp_is_blocked_the_regions_are_planned_at_their_measured_bias() -> None:
+    """A ring of regions round the beaker, each bounded a little taller than the corridor
+    passes over: planned again with the regions at the bias they are read with (taller
+    than they are), it is grasped; regions taller than that bias explains stay blocked,
+    and a recognised object's cylinder is never shrunk."""
+    from perception.detection.detector import Detection
+    from policies.perception import TIGHTENED, Perception, _view_obstacles
+    from transgrasp_env.control import Obstacle, PlanFailure
+    from transgrasp_env.scene import Table
+
+    observation, table = _start_observation(), Table()
+    nothing = Detection(candidates=(), rejected=(), timings={})
+    beaker = _seen_beaker(0.5, 0.15, 0.9)
+
+    def ring(top: float) -> tuple[Obstacle, ...]:
+        return tuple(Obstacle(0.5 + 0.1 * np.cos(a), 0.15 + 0.1 * np.sin(a), 0.03,
+                              table.height + top) for a in np.radians(np.arange(0, 360, 30)))
+
+    policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
+    lower = max(step[1] for step in TIGHTENED)
+    choice = policy._plan(Perception(nothing, (beaker,), ring(0.05), table), observation)
+    assert not isinstance(choice, PlanFailure) and policy.last_target is beaker
+    choice = policy._plan(Perception(nothing, (beaker,), ring(0.05 + lower), table),
+                          observation)
+    assert isinstance(choice, PlanFailure) and choice.reason == "blocked"
+    neighbour = _seen_beaker(0.7, 0.15, 0.9)
+    shrunk = _view_obstacles(Perception(nothing, (beaker, neighbour), ring(0.05), table),
+                             but=beaker, tightened=TIGHTENED[-1])
+    assert shrunk[0].top == pytest.approx(table.height + 0.095)  # the neighbour's model
+    assert all(o.top == pytest.approx(table.height + 0.05 - lower) for o in shrunk[1:])
+
+
 def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen(
         monkeypatch) -> None:
     """With base motion, the target it drove to grasp may be missed in the view from the

@@ -53,6 +53,9 @@ class DetectionConfig:
     look_for_min_gain: float = 0.05  # ADDED: where a task names an object none was found
     look_for_min_fit: float = 0.7  # as, a silhouette is split to show it where it explains
     # this much more IoU, and the objects this much in all (`look_for.py`)
+    look_for_join_min_fit: float = 0.65  # ADDED: where none hides it, pieces of silhouettes
+    # (accepted or rejected) standing one above another are joined where the named object,
+    # fitting them best, fits them this well (`look_for.py`)
     overlap_other_first: float = 0.6  # ADDED: where the best single fit leaves much, the fit
     # is tried again from each other model fitting at least this share as well
     overlap_other_gain: float = 0.13  # ADDED: ... and wins explaining this much more IoU per
@@ -145,6 +148,7 @@ class DetectionConfig:
                              f"{self.overlap_fit_size}")
         for name in ("overlap_min_exclusive", "overlap_min_residual", "overlap_front_min_fit",
                      "overlap_front_min_gain", "look_for_min_gain", "look_for_min_fit",
+                     "look_for_join_min_fit",
                      "overlap_residual_exclusive", "overlap_other_first", "overlap_other_gain",
                      "overlap_min_fit", "join_weak_fit",
                      "unlit_min_fit",
