@@ -97,10 +97,12 @@ class PerceptionGraspPolicy:
 
     `target`: "nearest" recognised glass object, or a model name (the object recognised as
     it best: the nearest of those within `SAME_MATCH` of the best score; where that has no
-    grasp, the others recognised as it, best match first). `models`: the
-    glass objects that may be on the table (names or `PoseModel`s of library objects, whose
-    taught grasps it uses). After each call `last_perception` holds what it saw and
-    `last_plan` the plan, or the `PlanFailure` that says why there is none (`not_detected`,
+    grasp, the others recognised as it, best match first). `models`: the glass objects
+    that may be on the table (names or `PoseModel`s of library objects, whose taught
+    grasps it uses). Where every grasp is blocked, the regions of holes and readings are
+    planned round again at the bias they are read with (`TIGHTENED`). After each call
+    `last_perception` holds what it saw and `last_plan` the plan, or the `PlanFailure` that
+    says why there is none (`not_detected`,
     `unreachable`, `blocked`). `arm` and `base_motion` as the env's: with `base_motion`, a
     target nothing reaches clear from here is planned from a stand along the table; the env
     drives there and the next call, on the new view, perceives again and grasps
