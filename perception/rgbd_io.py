@@ -17,6 +17,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.frame_check import check_intrinsics, check_pose, check_rgbd
+
 MAX_DEPTH_MM = 65535
 
 
@@ -31,24 +33,8 @@ class RGBDFrame:
 
     def __post_init__(self) -> None:
         check_rgbd(self.rgb, self.depth, self.K)
-
-
-def check_rgbd(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> None:
-    """Raises TypeError/ValueError naming what is wrong with an RGB-D input."""
-    if not isinstance(rgb, np.ndarray) or rgb.dtype != np.uint8:
-        raise TypeError(f"rgb must be a uint8 array, got {getattr(rgb, 'dtype', type(rgb))}")
-    if rgb.ndim != 3 or rgb.shape[2] != 3:
-        raise ValueError(f"rgb must have shape (H, W, 3), got {rgb.shape}")
-    if not isinstance(depth, np.ndarray) or depth.dtype not in (np.float32, np.float64):
-        raise TypeError(f"depth must be a float32 array in metres, got "
-                        f"{getattr(depth, 'dtype', type(depth))}")
-    if depth.shape != rgb.shape[:2]:
-        raise ValueError(f"depth must have the colour image's shape {rgb.shape[:2]}, "
-                         f"got {depth.shape}")
-    K = np.asarray(K)
-    if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
-        raise ValueError(f"K must be a finite 3x3 intrinsic matrix with positive focal "
-                         f"lengths, got {K.tolist()}")
+        if self.world_from_camera is not None:
+            check_pose(self.world_from_camera)
 
 
 def depth_to_millimetres(depth: np.ndarray) -> np.ndarray:
@@ -83,25 +69,42 @@ def write_rgbd(frame: RGBDFrame, directory: Path, stem: str) -> dict[str, Path]:
     return paths
 
 
-def read_intrinsics(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
-    """K (3×3) and, if recorded, world_from_camera (4×4) from an intrinsics JSON file."""
+def read_intrinsics(path: Path, size: tuple[int, int] | None = None
+                    ) -> tuple[np.ndarray, np.ndarray | None]:
+    """K (3×3) and, if recorded, world_from_camera (4×4) from an intrinsics JSON file;
+    checked against the image `size` (width, height) and the file's own width and height."""
     try:
         meta = json.loads(Path(path).read_text())
         K = np.array(meta["K"], dtype=float)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not an intrinsics file with a 'K' 3x3 matrix ({exc})") from None
-    pose = meta.get("world_from_camera")
-    return K, (np.array(pose, dtype=float) if pose is not None else None)
+    recorded = (meta.get("width"), meta.get("height"))
+    if size is not None and None not in recorded and tuple(recorded) != tuple(size):
+        raise ValueError(f"{path}: width x height {recorded[0]}x{recorded[1]} disagree with "
+                         f"the image's {size[0]}x{size[1]}")
+    width, height = size or recorded
+    try:
+        if width is not None and height is not None:
+            check_intrinsics(K, int(width), int(height))
+        pose = meta.get("world_from_camera")
+        pose = check_pose(pose) if pose is not None else None
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    return K, pose
 
 
 def read_rgbd(rgb_path: Path, depth_path: Path, intrinsics_path: Path) -> RGBDFrame:
     """Reads a frame written by `write_rgbd`, or a real recording in the same formats."""
-    bgr = cv2.imread(str(rgb_path), cv2.IMREAD_COLOR)
-    if bgr is None:
+    raw = cv2.imread(str(rgb_path), cv2.IMREAD_UNCHANGED)
+    if raw is None:
         raise ValueError(f"{rgb_path}: not a readable colour image")
+    if raw.dtype != np.uint8:
+        raise ValueError(f"{rgb_path}: a colour image must be 8-bit, this one is {raw.dtype} "
+                         "(a depth image given as the colour one?)")
+    bgr = cv2.cvtColor(raw, cv2.COLOR_GRAY2BGR) if raw.ndim == 2 else raw[:, :, :3]
     mm = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
     if mm is None or mm.dtype != np.uint16 or mm.ndim != 2:
         raise ValueError(f"{depth_path}: depth must be a single-channel 16-bit PNG in mm")
-    K, pose = read_intrinsics(intrinsics_path)
+    K, pose = read_intrinsics(intrinsics_path, (bgr.shape[1], bgr.shape[0]))
     return RGBDFrame(rgb=cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), depth=depth_from_millimetres(mm),
                      K=K, world_from_camera=pose)

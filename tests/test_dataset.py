@@ -15,6 +15,7 @@ from transgrasp.cli import main
 from transgrasp.dataset import DatasetConfig, kinect_config, write_dataset
 from transgrasp.dataset.masks import silhouette, trim_to_render
 from transgrasp.experiments.workers import Workers
+from transgrasp.experiments.results_log import ResultsLog
 
 SMALL = dict(scenes=2, views=2, seed_start=300, width=640, height=480)
 
@@ -166,7 +167,8 @@ def test_the_files_do_not_depend_on_the_workers_and_a_rerun_resumes(tmp_path: Pa
 
     # a scene lost mid-way: its log line gone, a partial folder left behind
     log = one / "dataset.scenes.jsonl"
-    log.write_text(log.read_text().splitlines()[0] + "\n")
+    log.write_text("".join(line + "\n" for line in log.read_text().splitlines()
+                           if '"seed": 311' not in line))
     lost = one / "train" / "000311"
     before = (lost / "scene_gt.json").read_bytes()
     lost.rename(one / "train" / "000311.partial")
@@ -194,7 +196,7 @@ def test_a_seed_whose_objects_do_not_fit_is_skipped_and_logged(tmp_path: Path) -
                             objects=("beaker_250ml",) * 30, n_distractors=0)
     manifest = write_dataset(crowded, tmp_path / "set")
     assert manifest["scene_ids"] == [] and manifest["images"] == 0
-    record = json.loads((tmp_path / "set" / "dataset.scenes.jsonl").read_text())
+    (record,) = ResultsLog(tmp_path / "set" / "dataset.scenes.jsonl").load().values()
     assert record["seed"] == 330 and "could not place" in record["skipped"]
     assert not any((tmp_path / "set" / "train").iterdir())
 
@@ -204,7 +206,7 @@ def test_objects_one_scene_pool_cannot_hold_are_built_scene_by_scene(tmp_path: P
                            objects=("goblet_a", "black_mug"), n_distractors=2)
     manifest = write_dataset(config, tmp_path / "set")
     assert manifest["scene_ids"] == [340, 341]
-    names = json.loads((tmp_path / "set" / "dataset.scenes.jsonl").read_text().splitlines()[0])
+    names = ResultsLog(tmp_path / "set" / "dataset.scenes.jsonl").load()[340]
     assert names["objects"][:2] == ["goblet_a", "black_mug"] and len(names["objects"]) == 4
 
 

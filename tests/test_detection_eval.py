@@ -27,10 +27,10 @@ def test_a_small_run_writes_json_and_markdown_and_resumes(tmp_path) -> None:
     config = DetectionEvalConfig(scenes=1, seed_start=5000, width=320, height=240)
     first = run_detection_eval(config, out)
     log = out.with_suffix(".scenes.jsonl")
-    assert len(log.read_text().splitlines()) == 1
+    assert len(log.read_text().splitlines()) == 2  # its settings, one scene
     bigger = DetectionEvalConfig(scenes=2, seed_start=5000, width=320, height=240)
     summary = run_detection_eval(bigger, out)
-    assert len(log.read_text().splitlines()) == 2  # the first scene was not run again
+    assert len(log.read_text().splitlines()) == 3  # the first scene was not run again
     assert summary["seeds"] == [5000, 5001]
     on_disk = json.loads(out.read_text())
     for method in ("thesis", "lysenkov"):

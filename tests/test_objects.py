@@ -164,7 +164,7 @@ wall = 0.001
         ('optical_class = "glass"\n', "", "optical_class: missing"),
         ('"glass"', '"glassy"', "optical_class: must be one of glass, absorber, specular, diffuse"),
         ("[0.012, 0.060]", "[0.012, 0.001]", "profile.points[2]: z must increase (got 0.001 after 0.002)"),
-        ("[0.012, 0.002]", "[-0.012, 0.002]", "profile.points[1]: r must be > 0"),
+        ("[0.012, 0.002]", "[-0.012, 0.002]", "profile.points[1]: r must be at least 0.001 m"),
         ("wall = 0.001", "wall = 0.02", "profile.wall: must be less than the outer radius"),
         ("hollow = true", "hollow = true\nhollw = false", "profile.hollw: unknown key"),
         ('name = "my_vial"', 'name = "my_vial"\ncolour = [1, 0, 0, 1]', "colour: unknown key"),

@@ -3,8 +3,6 @@ commanded grasp knowing only the table, and Table 6.2's experiment counts every 
 
 from __future__ import annotations
 
-import json
-
 import gymnasium as gym
 import mujoco
 import numpy as np
@@ -12,6 +10,7 @@ import pytest
 
 import transgrasp_env
 from policies import PerceptionGraspPolicy
+from transgrasp.experiments.results_log import ResultsLog
 from transgrasp_env import PR2_GLASS_GRASP_ID
 from transgrasp_env.control import GraspSequence
 
@@ -103,8 +102,7 @@ def test_table_6_2_counts_every_placement_with_one_cause(tmp_path) -> None:
     assert placement(3, config)[1] == "middle" and placement(6, config)[1] == "far"
     out = tmp_path / "grasp_truth.json"
     summary = run_grasp_eval(config, out)
-    records = [json.loads(line) for line in out.with_suffix(".scenes.jsonl").read_text()
-               .splitlines()]
+    records = list(ResultsLog(out.with_suffix(".scenes.jsonl")).load().values())
     assert summary["placements"] == 3 == len(records)
     near = summary["by_band"]["near"]
     assert near["placements"] == 3 and near["range_m"] == [0.35, 0.5]
@@ -172,9 +170,9 @@ def test_each_grasp_setting_logs_to_its_own_file() -> None:
     stems = {GraspEvalConfig(poses=poses, arm=arm, base_motion=moving).default_stem
              for poses in POSES for arm in ARMS for moving in (False, True)}
     assert len(stems) == len(POSES) * len(ARMS) * 2
-    assert GraspEvalConfig(poses="truth").default_stem == "grasp_truth"  # the thesis's setting
-    assert GraspEvalConfig(arm="auto", base_motion=True).default_stem == \
-        "grasp_perceived_either_arm_base_motion"
+    assert GraspEvalConfig(poses="truth").default_stem == "grasp_truth_seeds_0"  # the thesis's
+    assert GraspEvalConfig(arm="auto", base_motion=True, seed_start=9).default_stem == \
+        "grasp_perceived_either_arm_base_motion_seeds_9"
 
 
 def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_side() -> None:

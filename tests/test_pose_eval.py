@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from transgrasp.experiments.pose_eval import PoseEvalConfig, pose_errors, run_pose_eval
+from transgrasp.experiments.results_log import ResultsLog
 
 
 def test_pose_errors_measure_origin_distance_and_axis_tilt() -> None:
@@ -28,7 +29,7 @@ def test_a_small_pose_run_writes_its_results_and_resumes(tmp_path) -> None:
     summary = run_pose_eval(config, out)
     log = out.with_suffix(".scenes.jsonl")
     first = log.read_text()
-    (record,) = [json.loads(line) for line in first.splitlines()]
+    (record,) = ResultsLog(log).load().values()
     ours = summary["methods"]["ours"]
     assert ours["glass_in_view"] == len(record["objects"]) >= 4
     assert ours["detected"] == sum(o["detected"] for o in record["objects"])

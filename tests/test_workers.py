@@ -3,21 +3,19 @@ worker that dies loses only its own scene."""
 
 from __future__ import annotations
 
-import json
 import multiprocessing as mp
 import os
 
 import pytest
 
 from transgrasp.experiments import DetectionEvalConfig, run_detection_eval
-from transgrasp.experiments.results_log import without_timings
+from transgrasp.experiments.results_log import ResultsLog, without_timings
 from transgrasp.experiments.workers import WorkerError, Workers, map_seeds
 
 
 def _records(out):
-    lines = out.with_suffix(".scenes.jsonl").read_text().splitlines()
-    return sorted((without_timings(json.loads(line)) for line in lines),
-                  key=lambda r: r["seed"])
+    records = ResultsLog(out.with_suffix(".scenes.jsonl")).load()
+    return [without_timings(records[seed]) for seed in sorted(records)]
 
 
 def test_the_records_do_not_depend_on_the_workers(tmp_path) -> None:

@@ -125,19 +125,20 @@ def _demo(args: argparse.Namespace) -> int:
 def _workers(args: argparse.Namespace):
     from transgrasp.experiments.workers import Workers
 
-    if args.ray is not None:
-        return Workers(ray=args.ray)
-    return Workers(processes=args.workers)
+    workers = Workers(ray=args.ray) if args.ray is not None else Workers(processes=args.workers)
+    workers.check()
+    return workers
 
 
-def _run_experiment(name: str, config, run, markdown, out: Path,
-                    args: argparse.Namespace) -> dict:
+def _run_experiment(name: str, config, run, markdown, args: argparse.Namespace) -> dict:
     """Runs (or resumes) an experiment under one progress bar over all its workers; prints
-    its table and files."""
+    its table and files. Without --out, its file is named by its settings."""
     from tqdm import tqdm
 
+    out = args.out or Path(f"runs/eval/{config.default_stem}.json")
+    workers = _workers(args)
     with tqdm(total=config.scenes, desc=f"{name} eval", unit="scene") as bar:
-        summary = run(config, out, progress=bar.update, workers=_workers(args))
+        summary = run(config, out, progress=bar.update, workers=workers, restart=args.restart)
     print(markdown(summary))
     written = sorted(p.name for p in out.parent.glob(f"{out.stem}.*") if p.suffix != ".jsonl")
     print(f"wrote {', '.join(written)} in {out.parent} (per-scene log "
@@ -152,7 +153,7 @@ def _eval_detection(args: argparse.Namespace) -> int:
     methods = {} if args.methods is None else {"methods": tuple(args.methods)}
     config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                                  width=args.width, height=args.height, **methods)
-    _run_experiment("detection", config, run_detection_eval, markdown_table, args.out, args)
+    _run_experiment("detection", config, run_detection_eval, markdown_table, args)
     return 0
 
 
@@ -161,7 +162,7 @@ def _eval_pose(args: argparse.Namespace) -> int:
 
     config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                             objects=args.objects, methods=tuple(args.methods))
-    _run_experiment("pose", config, run_pose_eval, markdown_table, args.out, args)
+    _run_experiment("pose", config, run_pose_eval, markdown_table, args)
     return 0
 
 
@@ -171,8 +172,7 @@ def _eval_grasp(args: argparse.Namespace) -> int:
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
                              base_motion=args.base_motion, arm=args.arm)
-    out = args.out or Path(f"runs/eval/{config.default_stem}.json")
-    _run_experiment("grasp", config, run_grasp_eval, markdown_table, out, args)
+    _run_experiment("grasp", config, run_grasp_eval, markdown_table, args)
     return 0
 
 
@@ -180,23 +180,28 @@ def _dataset(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from transgrasp.dataset import DatasetConfig, kinect_config, write_dataset
-    from transgrasp.dataset.generate import check_settings
+    from transgrasp.dataset.generate import claim_folder
 
     objects = {} if args.objects is None else {"objects": tuple(args.objects)}
     config = DatasetConfig(scenes=args.scenes, views=args.views, seed_start=args.seed_start,
                            width=args.width, height=args.height,
                            kinect=kinect_config(args.kinect), n_distractors=args.distractors,
                            **objects)
-    check_settings(config, args.out)
+    workers = _workers(args)
+    if not args.restart:
+        claim_folder(config, args.out)  # before the progress bar: it may refuse
     with tqdm(total=config.scenes * config.views, desc="dataset", unit="frame") as bar:
         manifest = write_dataset(config, args.out, progress=lambda n: bar.update(n * config.views),
-                                 workers=_workers(args))
+                                 workers=workers, restart=args.restart)
     print(f"wrote {len(manifest['scene_ids'])} scenes, {manifest['images']} images in the BOP "
           f"format to {args.out} (README.md there says what each folder holds; rerun to resume)")
     return 0
 
 
 def _add_worker_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--restart", action="store_true",
+                        help="discard what an earlier run logged at --out and start afresh "
+                             "(a rerun resumes it only under the same settings)")
     parser.add_argument("--workers", type=int, default=1, metavar="N",
                         help="local processes, this one included (results are the same for any "
                              "number)")
@@ -269,7 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
     detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
     detection.add_argument("--scenes", type=int, default=60)
     detection.add_argument("--seed-start", type=int, default=1000)
-    detection.add_argument("--out", type=Path, default=Path("runs/eval/detection.json"))
+    detection.add_argument("--out", type=Path, default=None,
+                           help="results JSON (default runs/eval/detection_seeds_<S>"
+                                "[_<methods>][_<W>x<H>].json: each setting its own log)")
     detection.add_argument("--methods", nargs="+", default=None,
                            help="thesis_as_written (the thesis's recipe as published), thesis "
                                 "(ours, model-free), thesis_models (ours, given the glass "
@@ -286,7 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="the models recognition chooses among")
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
                       choices=["ours", "thesis"])
-    pose.add_argument("--out", type=Path, default=Path("runs/eval/pose.json"))
+    pose.add_argument("--out", type=Path, default=None,
+                      help="results JSON (default runs/eval/pose_seeds_<S>[...].json: each "
+                           "setting its own log)")
     _add_worker_arguments(pose)
     pose.set_defaults(run=_eval_pose)
     grasp = experiments.add_parser(
@@ -302,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the arm that grasps ('auto': whichever reaches)")
     grasp.add_argument("--out", type=Path, default=None,
                        help="results JSON (default runs/eval/grasp_<poses>[_left_arm|_either_arm]"
-                            "[_base_motion].json: each setting its own log to resume)")
+                            "[_base_motion]_seeds_<S>.json: each setting its own log to resume)")
     _add_worker_arguments(grasp)
     grasp.set_defaults(run=_eval_grasp)
 

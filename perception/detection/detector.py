@@ -39,7 +39,7 @@ from perception.detection.transparency import (_bounds, boundary_window, darkeni
                                                see_through_fraction,
                                                transparency_scores)
 from perception.pose_model import PoseModel
-from perception.rgbd_io import check_rgbd
+from perception.frame_check import check_rgbd
 
 METHODS = ("thesis", "lysenkov")
 

@@ -339,7 +339,9 @@ def _match(image: np.ndarray, template: np.ndarray, overlap: float) -> np.ndarra
     pr, pc = _padding(template, overlap)
     padded = np.zeros((image.shape[0] + 2 * pr, image.shape[1] + 2 * pc), np.float32)
     padded[pr:pr + image.shape[0], pc:pc + image.shape[1]] = image
-    return cv2.matchTemplate(padded, template, cv2.TM_CCORR)
+    # Both are 0/1 masks, so each sum is a pixel count; OpenCV computes large ones by DFT,
+    # whose last bits differ between CPUs: rounded, every later comparison and tie is exact.
+    return np.rint(cv2.matchTemplate(padded, template, cv2.TM_CCORR))
 
 
 def _placed(template: np.ndarray, at: tuple[int, int], shape: tuple[int, int],
@@ -395,8 +397,10 @@ def _best_residual(small: np.ndarray, placed: np.ndarray, templates: list[np.nda
                    ) -> tuple[float, np.ndarray | None, int, bool]:
     """The placed template that covers the most of the silhouette `placed` leaves, at least
     `min_share` of it (which is at least `min_left` px), with at least `min_exclusive` of its
-    own area there; the IoU of the union, it, which template it is, and whether it stands in
-    front. Only where most of what is left rises above the placed objects (an object standing
+    own area there (of placements that cover as much, the one whose union fits best: a thin
+    tube behind a beaker covers what the beaker leaves from many heights, and only its own
+    hides its foot inside the beaker); the IoU of the union, it, which template it is, and
+    whether it stands in front. Only where most of what is left rises above the placed objects (an object standing
     behind shows above them) or lies below them (a thin object in front shows its foot below
     theirs); what is left beside them is a part of theirs the fit missed."""
     left = small & ~placed
@@ -415,10 +419,13 @@ def _best_residual(small: np.ndarray, placed: np.ndarray, templates: list[np.nda
         valid = (gained >= min_exclusive * area) & (gained >= min_share * left_area)
         if not valid.any():
             continue
-        at = np.unravel_index(int(np.argmax(np.where(valid, gained, -1.0))), gained.shape)
-        if gained[at] > best_gain:
-            outside = area - float(_match(either, template, min_exclusive)[at])
-            best_gain, best_iou = float(gained[at]), (covered + gained[at]) / (union + outside)
+        most = float(gained[valid].max())
+        outside = area - _match(either, template, min_exclusive)
+        iou = (covered + gained) / (union + outside)
+        at = np.unravel_index(int(np.argmax(np.where(valid & (gained == most), iou, -1.0))),
+                              gained.shape)
+        if (most, iou[at]) > (best_gain, best_iou):
+            best_gain, best_iou = most, float(iou[at])
             best, which = _placed(template, at, small.shape, min_exclusive), index
     return float(best_iou), best, which, below > above
 

@@ -13,7 +13,7 @@ from perception.pose.config import PoseConfig
 from perception.pose.thesis import estimate_thesis
 from perception.pose.upright import estimate_upright, unseen
 from perception.pose_model import PoseModel
-from perception.rgbd_io import check_rgbd
+from perception.frame_check import check_rgbd
 
 METHODS = ("ours", "thesis")
 

@@ -24,12 +24,14 @@ import numpy as np
 from transgrasp.dataset import bop
 from transgrasp.dataset.masks import bbox, silhouette, trim_to_render
 from transgrasp.dataset.views import draw_views, pose_robot
-from transgrasp.experiments.results_log import ResultsLog, run_resumable
+from transgrasp.experiments.results_log import (ResultsLog, RunLogError, run_resumable,
+                                                settings_difference)
 from transgrasp.experiments.workers import Workers
+from transgrasp.version import code_version
 from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import PlacementError
-from transgrasp_env.objects import (THESIS_OBJECTS, ObjectDefinition, list_objects, load_object,
-                                    render_mesh)
+from transgrasp_env.objects import (THESIS_OBJECTS, ObjectDefinition, check_unique_names,
+                                    list_objects, load_object, render_mesh)
 from transgrasp_env.pr2.model import bare_pr2
 from transgrasp_env.pr2.names import HEAD_CAMERA
 from transgrasp_env.scene import PoolError, ScenePool, Table, build_scene
@@ -76,8 +78,9 @@ class DatasetConfig:
 def object_models(config: DatasetConfig) -> dict[int, ObjectDefinition]:
     """BOP `obj_id` → definition of every object kind a scene can hold: the library's and
     the configured ones, sorted by name, from 1."""
-    definitions = {d.name: d for d in [*map(load_object, list_objects()),
-                                       *map(load_object, config.objects)]}
+    every = [*map(load_object, list_objects()), *map(load_object, config.objects)]
+    check_unique_names(every)
+    definitions = {d.name: d for d in every}
     return {i: definitions[name] for i, name in enumerate(sorted(definitions), start=1)}
 
 
@@ -217,11 +220,14 @@ def write_scene(seed: int, config: DatasetConfig, out: Path) -> dict:
 
 
 def write_dataset(config: DatasetConfig, out: Path, progress=None,
-                  workers: Workers = Workers()) -> dict:
+                  workers: Workers = Workers(), restart: bool = False) -> dict:
     """Writes (or, with the same settings, completes or extends) the set at `out`; returns
-    `dataset.json`'s content. Scenes run on `workers`; the files do not depend on them."""
+    `dataset.json`'s content. Scenes run on `workers`; the files do not depend on them.
+    `out` must be new, empty, or this set's own (`claim_folder`); a resume checks each
+    logged scene's files and rewrites those that are missing or cut short."""
     out = Path(out)
-    check_settings(config, out)
+    workers.check()
+    claim_folder(config, out, restart)
     (out / SPLIT).mkdir(parents=True, exist_ok=True)
     models = object_models(config)
     bop.write_models(out / "models", models)
@@ -231,6 +237,7 @@ def write_dataset(config: DatasetConfig, out: Path, progress=None,
     seeds = range(config.seed_start, config.seed_start + config.scenes)
     try:
         run_resumable(out / "dataset.json", seeds, partial(write_scene, config=config, out=out),
+                      config.settings(), partial(scene_is_whole, config=config, out=out),
                       progress=progress, workers=workers)
     finally:  # this process's writer (one worker, in-process) frees its renderer
         writer = _WRITERS.pop(config, None)
@@ -239,15 +246,89 @@ def write_dataset(config: DatasetConfig, out: Path, progress=None,
     return _write_manifest(out, config, models)
 
 
-def check_settings(config: DatasetConfig, out: Path) -> None:
-    """Raises if `out` holds a set written with other settings (a set grows only under its
-    own: seeds and scenes may differ)."""
-    manifest = Path(out) / "dataset.json"
-    if manifest.is_file():
-        earlier = json.loads(manifest.read_text())
-        if earlier.get("settings") != json.loads(json.dumps(config.settings())):
-            raise ValueError(f"{out} holds a data set written with other settings "
-                             f"({manifest}); write to another folder")
+OWN_FILES = ("dataset.json", "dataset.scenes.jsonl", "README.md", "camera.json", "models", SPLIT)
+
+
+def claim_folder(config: DatasetConfig, out: Path, restart: bool = False) -> None:
+    """Checks that `out` may hold this set, before anything is written: a new or empty folder,
+    or one whose `dataset.json` (the project's marker) says TransGrasp wrote it with the same
+    settings (seeds and scenes may differ); and that it is writable. `restart` first removes
+    a TransGrasp set's own files there (`OWN_FILES`). Raises `RunLogError` naming what is
+    wrong."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise RunLogError(f"--out {out} is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        earlier = _manifest(out).get("settings") or {}
+        settings = json.loads(json.dumps(config.settings()))
+        if restart:
+            for name in OWN_FILES:
+                path = out / name
+                shutil.rmtree(path) if path.is_dir() else path.unlink(missing_ok=True)
+        elif earlier != settings:
+            raise RunLogError(f"{out} holds a data set written with other settings: "
+                              f"{settings_difference(earlier, settings)}; write to another "
+                              "folder, or --restart to discard it")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".transgrasp-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise RunLogError(f"cannot write into {out}: {error.strerror or error}") from error
+
+
+def _manifest(out: Path) -> dict:
+    """The `dataset.json` of a non-empty folder, which must be a TransGrasp set's."""
+    path = out / "dataset.json"
+    if not path.is_file():
+        raise RunLogError(f"{out} is not empty and holds no TransGrasp data set (no "
+                          "dataset.json): write to a new or empty folder")
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise RunLogError(f"{path} cannot be read as JSON ({error}): repair it, or write to "
+                          "a new folder") from error
+    if not isinstance(manifest, dict) or not str(manifest.get("generator", "")).startswith(
+            "transgrasp"):
+        raise RunLogError(f"{path} is not a TransGrasp data set's manifest: write to a new or "
+                          "empty folder")
+    return manifest
+
+
+PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"  # the last chunk of every whole PNG file
+
+
+def _png_whole(path: Path) -> bool:
+    try:
+        with path.open("rb") as handle:
+            handle.seek(-len(PNG_END), 2)
+            return handle.read() == PNG_END
+    except OSError:
+        return False
+
+
+def scene_is_whole(record: dict, config: DatasetConfig, out: Path) -> bool:
+    """Whether a logged scene's files are all there and whole: its three JSON files, each
+    view's images, each annotation's two masks (a skipped seed has none)."""
+    if "skipped" in record:
+        return True
+    folder = Path(out) / SPLIT / f"{record['seed']:06d}"
+    try:
+        gts = json.loads((folder / "scene_gt.json").read_text())
+        for name in ("scene_camera.json", "scene_gt_info.json"):
+            if set(json.loads((folder / name).read_text())) != set(gts):
+                return False
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return False
+    images = [str(i) for i in range(config.views)]
+    if set(gts) != set(images) or sum(map(len, gts.values())) != record["annotations"]:
+        return False
+    files = [folder / kind / f"{int(i):06d}.png" for i in images
+             for kind in ("rgb", "depth", "depth_ideal")]
+    files += [folder / kind / f"{int(i):06d}_{k:06d}.png" for i in images
+              for k in range(len(gts[i])) for kind in ("mask", "mask_visib")]
+    return all(_png_whole(path) for path in files)
 
 
 def _write_manifest(out: Path, config: DatasetConfig, models: dict[int, ObjectDefinition]
@@ -256,7 +337,7 @@ def _write_manifest(out: Path, config: DatasetConfig, models: dict[int, ObjectDe
     log = out / "dataset.scenes.jsonl"
     records = ResultsLog(log).load().values()
     written = sorted(r["seed"] for r in records if "skipped" not in r)
-    manifest = {"format": "BOP", "generator": f"transgrasp {_version()}", "split": SPLIT,
+    manifest = {"format": "BOP", "generator": code_version(), "split": SPLIT,
                 "settings": config.settings(), "scene_ids": written,
                 "images": len(written) * config.views,
                 "objects": {str(i): d.name for i, d in models.items()},
@@ -267,11 +348,3 @@ def _write_manifest(out: Path, config: DatasetConfig, models: dict[int, ObjectDe
         width=config.width, height=config.height, split=SPLIT))
     return manifest
 
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("transgrasp")
-    except PackageNotFoundError:
-        return "unknown"

@@ -24,7 +24,7 @@ from perception import PoseModel
 from perception.detection import Detection, DetectionConfig, detect
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
-from transgrasp.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
@@ -94,6 +94,14 @@ class DetectionEvalConfig:
             raise ValueError(f"methods must be among {tuple(EVAL_METHODS)}, got {self.methods}")
         if not 0 < self.iou_threshold <= 1:
             raise ValueError(f"iou_threshold must be in (0, 1], got {self.iou_threshold}")
+
+    @property
+    def default_stem(self) -> str:
+        """The results' file name without its suffix, naming each setting the command line
+        sets where it is not the default: a run resumes only its own log."""
+        methods = "" if self.methods == tuple(EVAL_METHODS) else "_" + "_".join(self.methods)
+        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
+        return f"detection_seeds_{self.seed_start}{methods}{size}"
 
 
 @dataclass
@@ -205,6 +213,15 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
     return record
 
 
+def is_whole(record: dict, config: DetectionEvalConfig) -> bool:
+    """Whether a logged record holds every method's counts this run reports (or a skip)."""
+    if "skipped" in record:
+        return True
+    counts = set(MethodCounts.__dataclass_fields__)
+    return (len(record["distance_range"]) == 2
+            and all(counts <= set(record["methods"][m]) for m in config.methods))
+
+
 def summarise(records: Sequence[dict], config: DetectionEvalConfig) -> dict:
     """The experiment's result: per method recall, precision and their counts; the seeds."""
     totals = {m: MethodCounts() for m in config.methods}
@@ -273,14 +290,14 @@ def detection_plot(summary: dict, path: Path) -> None:
 
 def run_detection_eval(config: DetectionEvalConfig, out: Path,
                        progress: Callable[[int], object] | None = None,
-                       workers: Workers = Workers()) -> dict:
+                       workers: Workers = Workers(), restart: bool = False) -> dict:
     """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), `out` with .md and
     the plot by distance (`out` with .png) beside it."""
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
-                            is_complete=lambda r: set(config.methods) <= set(r["methods"]),
-                            progress=progress, workers=workers)
-    summary = summarise(records, config)
+    run = run_resumable(out, seeds, partial(evaluate_scene, config=config), run_settings(config),
+                        partial(is_whole, config=config), progress=progress, workers=workers,
+                        restart=restart)
+    summary = {**summarise(run.records, config), "code": run.codes}
     write_results(out, summary, markdown_table(summary))
     if summary["scenes"]:
         detection_plot(summary, Path(out).with_suffix(".png"))

@@ -26,7 +26,7 @@ import numpy as np
 
 from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
 from transgrasp_env.control import PlanFailure
-from transgrasp.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
@@ -67,10 +67,12 @@ class GraspEvalConfig:
 
     @property
     def default_stem(self) -> str:
-        """The results' file name without its suffix: one per poses and setting, so that a
-        run resumes only its own setting's log."""
+        """The results' file name without its suffix: one per setting that changes results,
+        so that a run resumes only its own log."""
         arm = {"right": "", "left": "_left_arm", "auto": "_either_arm"}[self.arm]
-        return f"grasp_{self.poses}{arm}{'_base_motion' if self.base_motion else ''}"
+        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
+        return (f"grasp_{self.poses}{arm}{'_base_motion' if self.base_motion else ''}"
+                f"_seeds_{self.seed_start}{size}")
 
     @property
     def setting(self) -> str:
@@ -275,20 +277,28 @@ def grasp_chart(summaries: dict[str, dict], path: Path) -> None:
     plt.close(figure)
 
 
+def is_whole(record: dict, config: GraspEvalConfig) -> bool:
+    """Whether a logged record is this run's placement, with its outcome (and its cause)."""
+    return ((record["object"], record["band"]) == placement(record["seed"], config)
+            and isinstance(record["success"], bool) and float(record["distance"]) >= 0
+            and (record["success"] or record["cause"] in CAUSES))
+
+
 def run_grasp_eval(config: GraspEvalConfig, out: Path,
                    progress: Callable[[int], object] | None = None,
-                   workers: Workers = Workers()) -> dict:
+                   workers: Workers = Workers(), restart: bool = False) -> dict:
     """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), its markdown
     table, and the chart `grasp_by_distance.png` beside it with every poses run found there."""
     out = Path(out)
     seeds = range(config.seed_start, config.seed_start + config.scenes)
     try:
-        records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
-                                progress=progress, workers=workers)
+        run = run_resumable(out, seeds, partial(evaluate_scene, config=config),
+                            run_settings(config), partial(is_whole, config=config),
+                            progress=progress, workers=workers, restart=restart)
     finally:
         while _ENVS:
             _ENVS.popitem()[1].close()
-    summary = summarise(records, config)
+    summary = {**summarise(run.records, config), "code": run.codes}
     write_results(out, summary, markdown_table(summary))
     found = {}
     for path in out.parent.glob("*.json"):

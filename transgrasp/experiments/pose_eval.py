@@ -23,7 +23,7 @@ from perception import detect, estimate_poses
 from perception.pose import METHODS as POSE_METHODS
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
                                                    match_to_glass)
-from transgrasp.experiments.results_log import run_resumable, write_results
+from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.errors import SceneError
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models
@@ -55,6 +55,14 @@ class PoseEvalConfig:
             raise ValueError(f"objects must be one of {tuple(MODEL_SETS)}, got {self.objects!r}")
         if not self.methods or set(self.methods) - set(POSE_METHODS):
             raise ValueError(f"methods must be among {POSE_METHODS}, got {self.methods}")
+
+    @property
+    def default_stem(self) -> str:
+        """The results' file name without its suffix (as `DetectionEvalConfig`'s)."""
+        methods = "" if self.methods == POSE_METHODS else "_" + "_".join(self.methods)
+        objects = "" if self.objects == "all-glass" else f"_{self.objects}_models"
+        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
+        return f"pose_seeds_{self.seed_start}{objects}{methods}{size}"
 
     def detection_config(self) -> DetectionEvalConfig:
         return DetectionEvalConfig(scenes=self.scenes, seed_start=self.seed_start,
@@ -122,6 +130,17 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
                 "alternatives": [[name, round(score, 4)] for name, score in estimate.alternatives]}
         record["objects"].append(entry)
     return record
+
+
+def is_whole(record: dict, config: PoseEvalConfig) -> bool:
+    """Whether a logged record holds this run's methods and its objects' outcomes (or a skip)."""
+    if "skipped" in record:
+        return True
+    detection = record["detection"]
+    return (all(f"{m}_seconds" in detection for m in config.methods)
+            and {"candidates", "correct", "seconds"} <= set(detection)
+            and all({"object", "distance", "detected", "methods"} <= set(e)
+                    for e in record["objects"]))
 
 
 def _method_summary(entries: list[dict], method: str) -> dict:
@@ -231,15 +250,14 @@ def error_cdf_plot(records: Sequence[dict], methods: Sequence[str], path: Path) 
 
 def run_pose_eval(config: PoseEvalConfig, out: Path,
                   progress: Callable[[int], object] | None = None,
-                  workers: Workers = Workers()) -> dict:
+                  workers: Workers = Workers(), restart: bool = False) -> dict:
     """Runs (or resumes) the experiment; writes `out` (JSON), a markdown table and the error
     CDF (`.cdf.png`) beside it."""
     seeds = range(config.seed_start, config.seed_start + config.scenes)
-    records = run_resumable(out, seeds, partial(evaluate_scene, config=config),
-                            is_complete=lambda r: "skipped" in r or all(
-                                f"{m}_seconds" in r["detection"] for m in config.methods),
-                            progress=progress, workers=workers)
-    summary = summarise(records, config)
+    run = run_resumable(out, seeds, partial(evaluate_scene, config=config), run_settings(config),
+                        partial(is_whole, config=config), progress=progress, workers=workers,
+                        restart=restart)
+    summary = {**summarise(run.records, config), "code": run.codes}
     write_results(out, summary, markdown_table(summary))
-    error_cdf_plot(records, config.methods, Path(out).with_suffix(".cdf.png"))
+    error_cdf_plot(run.records, config.methods, Path(out).with_suffix(".cdf.png"))
     return summary

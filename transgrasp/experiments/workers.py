@@ -13,10 +13,13 @@ loses only the scene it was on, which the next run redoes.
 from __future__ import annotations
 
 import multiprocessing as mp
+import socket
 import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
+
+from transgrasp_env.errors import TransGraspError
 
 
 @dataclass(frozen=True)
@@ -32,6 +35,29 @@ class Workers:
             raise ValueError(f"processes must be at least 1, got {self.processes}")
         if self.ray is not None and self.processes != 1:
             raise ValueError("give either processes or ray, not both")
+
+    def check(self) -> None:
+        """Raises EngineError, within `CONNECT_TIMEOUT`, where `ray` names a cluster address
+        that nothing answers at: before a run writes anything (Ray itself would retry for
+        ever, or fail with an unrelated authentication message)."""
+        if not self.ray or self.ray in ("auto", "local"):
+            return
+        address = self.ray.removeprefix("ray://")
+        host, _, port = address.rpartition(":")
+        if not host or not port.isdigit():
+            raise EngineError(f"--ray takes HOST:PORT (or ray://HOST:PORT), got {self.ray!r}")
+        try:
+            socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT).close()
+        except OSError as error:
+            raise EngineError(f"no Ray cluster answers at {self.ray} ({error}): check the "
+                              "address, or give --ray alone for a local instance") from None
+
+
+CONNECT_TIMEOUT = 10.0  # s to wait for a Ray cluster's address to answer
+
+
+class EngineError(TransGraspError, ConnectionError):
+    """The engine asked for (a Ray cluster) cannot be reached."""
 
 
 class WorkerError(RuntimeError):
@@ -189,7 +215,11 @@ def _on_ray(evaluate: Callable[[int], dict], seeds: list[int], address: str,
 
     started_here = not ray.is_initialized()
     if started_here:
-        ray.init(address=address or None, include_dashboard=False, log_to_driver=False)
+        try:
+            ray.init(address=address or None, include_dashboard=False, log_to_driver=False)
+        except Exception as error:  # Ray's own errors name tokens and sockets, not the address
+            raise EngineError(f"Ray could not start or connect at {address or 'a local instance'}"
+                              f": {error}") from error
     try:
         task = ray.remote(_call)
         futures = {task.remote(evaluate, seed): seed for seed in seeds}

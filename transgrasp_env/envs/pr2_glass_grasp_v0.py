@@ -112,11 +112,15 @@ objects cannot be placed raises `PlacementError`, a drawn one is drawn again), `
 (override the kwarg for this episode), `record_frames` (see Info).
 
 Seeding: `reset(seed=s)` seeds the env's `np_random`; the scene seed, the target draw
-and the sensor's noise all come from it, so equal seeds give bit-identical episodes.
+and the sensor's noise all come from it, so equal seeds give bit-identical episodes on one
+machine and set of package versions (across CPUs, MuJoCo's and the renderer's last bits may
+differ: see docs/performance.md, Reproducibility).
 Renderers are created on first use, live across resets (up to a reconfiguring one) and
-are freed by `close()`. `gymnasium.make_vec` works in `"sync"` and `"async"` mode; for
-async pass `vector_kwargs={"context": "spawn"}` (an EGL context inherited through `fork`
-hangs).
+are freed by `close()`. An env pickles in any mode, mid-episode: its renderers are made
+again on first use and the copy goes on as the original. `gymnasium.make_vec` works in
+`"sync"` and `"async"` mode; for async pass `vector_kwargs={"context": "spawn"}`: an EGL
+context cannot cross a `fork`, and a forked worker whose parent had rendered raises
+`RenderingError` saying so (it would hang).
 
 ## Version history
 
@@ -141,12 +145,14 @@ from transgrasp_env.control import evaluate
 from transgrasp_env.control.grasp_success import HELD_FORCE, LIFTED
 from transgrasp_env.control.gripper import pad_geom_names
 from transgrasp_env.control.pad_squeeze import PadSqueeze
+from transgrasp_env.data_pickle import data_from_state, data_state
 from transgrasp_env.envs.control_modes import CONTROL_MODES, ControlMode
 from transgrasp_env.errors import PlacementError, TransGraspError
 from transgrasp_env.objects import THESIS_OBJECTS
 from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.model import bare_pr2
 from transgrasp_env.pr2.names import BASE_BODY, HEAD_CAMERA, tool_frame
+from transgrasp_env.render_fork_guard import check_can_render
 from transgrasp_env.scene import Scene, build_scene
 from transgrasp_env.scene.pool import PoolError, ScenePool
 from transgrasp_env.sensors import KinectConfig, KinectSensor
@@ -552,6 +558,7 @@ class PR2GlassGraspEnv(gym.Env):
         if self.render_mode == "human":
             return self._render_human()
         if self._renderer is None:
+            check_can_render()
             self._renderer = mujoco.Renderer(self.scene.model, self.render_height,
                                              self.render_width)
             if self.render_mode == "depth_array":
@@ -588,3 +595,18 @@ class PR2GlassGraspEnv(gym.Env):
     def close(self) -> None:
         self._free_renderers()
         super().close()
+
+    def __getstate__(self) -> dict:
+        """Pickles without its renderers (GL contexts and the sensor's threads cannot leave
+        their process); they are made again on first use, and the copy steps and renders as
+        the original does (its MjData through `data_pickle`)."""
+        state = self.__dict__.copy()
+        state.update(_sensor=None, _renderer=None, _viewer=None)
+        if self.data is not None:
+            state["data"] = data_state(self.data)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        if state["data"] is not None:
+            state = {**state, "data": data_from_state(state["scene"].model, state["data"])}
+        self.__dict__.update(state)

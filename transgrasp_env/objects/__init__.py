@@ -19,7 +19,7 @@ from .geometry import (
     outer_shell,
     render_mesh,
 )
-from .library import THESIS_OBJECTS, list_objects, load_object
+from .library import THESIS_OBJECTS, check_unique_names, list_objects, load_object
 from .pose_models import glass_pose_models, pose_model
 
 __all__ = [
@@ -27,6 +27,7 @@ __all__ = [
     "THESIS_OBJECTS",
     "Grasp",
     "MassProperties",
+    "check_unique_names",
     "ObjectDefinition",
     "ObjectDefinitionError",
     "Profile",

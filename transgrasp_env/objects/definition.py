@@ -79,6 +79,9 @@ SUPPORTS = ("upright",)
 GLASS_DENSITY = 2230.0  # kg/m³, borosilicate
 GLASS_RGBA = (0.85, 0.92, 0.95, 0.15)
 MIN_CAVITY_RADIUS = 5e-4  # m: a cavity narrower than this anywhere is a wall mistake
+MIN_RADIUS = 1e-3  # m: a solid thinner than a 2 mm rod anywhere is a profile mistake
+MIN_HEIGHT = 5e-3  # m: the shortest object that stands and can be grasped
+MAX_DENSITY = 25000.0  # kg/m³: denser than any solid (osmium ≈ 22 600)
 _MAX_SIZE = 1.0  # m: larger numbers are almost surely millimetres
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 
@@ -189,8 +192,8 @@ def parse_definition(data: dict[str, Any], source: str = "<dict>", origin: str =
     glass = optical == "glass"
     density = v.number(data, "density", required=not glass, why="for a non-glass object")
     density = GLASS_DENSITY if density is None else density
-    if density <= 0:
-        v.fail("density", f"must be > 0 kg/m³ (got {density})")
+    if not 0 < density <= MAX_DENSITY:
+        v.fail("density", f"must be > 0 and at most {MAX_DENSITY:g} kg/m³ (got {density})")
     rgba = v.rgba(data, required=not glass)
     hints = {k: v.unit(data, k) for k in ("specular", "shininess", "reflectance")}
     profile = _profile(v, data.get("profile"))
@@ -309,10 +312,10 @@ def _points(v: _Validator, raw: Any) -> tuple[tuple[float, float], ...]:
     for i, pair in enumerate(raw):
         where = f"profile.points[{i}]"
         if not (isinstance(pair, list) and len(pair) == 2 and all(_is_number(x) for x in pair)):
-            v.fail(where, f"expected [r, z], two numbers in metres (got {pair!r})")
+            v.fail(where, f"expected [r, z], two finite numbers in metres (got {pair!r})")
         r, z = float(pair[0]), float(pair[1])
-        if r <= 0:
-            v.fail(where, f"r must be > 0 (got {r})")
+        if r < MIN_RADIUS:
+            v.fail(where, f"r must be at least {MIN_RADIUS} m (got {r})")
         if max(r, z) > _MAX_SIZE:
             v.fail(where, f"expected metres; {max(r, z)} looks like millimetres")
         if i == 0 and z != 0:
@@ -320,11 +323,15 @@ def _points(v: _Validator, raw: Any) -> tuple[tuple[float, float], ...]:
         if i > 0 and z <= points[-1][1]:
             v.fail(where, f"z must increase (got {z} after {points[-1][1]})")
         points.append((r, z))
+    if points[-1][1] < MIN_HEIGHT:
+        v.fail("profile.points", f"the object must be at least {MIN_HEIGHT} m tall (got "
+                                 f"{points[-1][1]})")
     return tuple(points)
 
 
 def _is_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
+    """A finite int or float (TOML also reads nan and inf)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x)
 
 
 class _Validator:
@@ -358,7 +365,7 @@ class _Validator:
                 self.fail(prefix + key, f"missing (a number is required {why})" if why else "missing (a number is required)")
             return None
         if not _is_number(value):
-            self.fail(prefix + key, f"must be a number (got {value!r})")
+            self.fail(prefix + key, f"must be a finite number (got {value!r})")
         return float(value)
 
     def unit(self, table: dict, key: str) -> float | None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
 
@@ -45,3 +46,16 @@ def load_object(name_or_path: str | Path) -> ObjectDefinition:
 @cache
 def _shipped(name: str) -> ObjectDefinition:
     return load_definition(objects_dir() / f"{name}.toml")
+
+
+def check_unique_names(definitions: Iterable[ObjectDefinition]) -> None:
+    """Raises ObjectDefinitionError where two different definitions share a name (a scene
+    names its meshes and bodies by it: one would be drawn and collided as the other); the
+    same definition given twice (two beakers) is fine."""
+    seen: dict[str, ObjectDefinition] = {}
+    for definition in definitions:
+        earlier = seen.setdefault(definition.name, definition)
+        if earlier != definition:
+            raise ObjectDefinitionError(
+                definition.source, "name", f"{definition.name!r} is also the name of "
+                f"{earlier.source}, a different object: give each object file its own name")

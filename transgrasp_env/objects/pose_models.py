@@ -10,7 +10,8 @@ from perception.pose_model import PoseModel
 
 from .definition import ObjectDefinition
 from .geometry import model_points
-from .library import list_objects, load_object
+from .errors import ObjectDefinitionError
+from .library import check_unique_names, list_objects, load_object
 
 
 def pose_model(source: str | Path | ObjectDefinition) -> PoseModel:
@@ -33,4 +34,11 @@ def glass_pose_models(names: Sequence[str | Path] | str = "all") -> tuple[PoseMo
         if names != "all":
             raise ValueError(f"names must be a sequence of objects or 'all', got {names!r}")
         names = list_objects("glass")
-    return tuple(pose_model(name) for name in names)
+    definitions = [load_object(name) for name in names]
+    check_unique_names(definitions)
+    for definition in definitions:
+        if definition.optical_class != "glass":
+            raise ObjectDefinitionError(
+                definition.source, "optical_class", f"{definition.name} is {definition.optical_class}, "
+                "not glass: only glass objects' models may be given to perception")
+    return tuple(pose_model(d) for d in definitions)

@@ -13,7 +13,7 @@ import numpy as np
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical, project_points
 from transgrasp_env.errors import PlacementError, SceneError
 from transgrasp_env.objects import (OPTICAL_CLASSES, THESIS_OBJECTS, ObjectDefinition,
-                                    list_objects, load_object)
+                                    check_unique_names, list_objects, load_object)
 from transgrasp_env.poses import pose_matrix
 from transgrasp_env.pr2.head import look_at
 from transgrasp_env.pr2.model import bare_pr2, load_pr2_spec
@@ -237,6 +237,7 @@ def draw_layout(seed: int, objects: Sequence[ObjectSource] = THESIS_OBJECTS,
                else _choose_distractors(n_distractors, rng))
     if not chosen:
         raise SceneError("a scene needs at least one object")
+    check_unique_names(chosen)
     own = {name: _checked_range(f"object_ranges[{name!r}]", value)
            for name, value in (object_ranges or {}).items()}
     unknown = set(own) - {d.name for d in chosen}

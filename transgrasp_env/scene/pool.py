@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.errors import SceneError
-from transgrasp_env.objects import THESIS_OBJECTS, ObjectDefinition, list_objects, load_object
+from transgrasp_env.objects import (THESIS_OBJECTS, ObjectDefinition, check_unique_names,
+                                    list_objects, load_object)
 from transgrasp_env.pr2.model import bare_pr2, load_pr2_spec
 from transgrasp_env.pr2.names import HOME_KEYFRAME
 from transgrasp_env.scene.builder import (DISTRACTOR_CLASSES, Layout, ObjectSource, Scene,
@@ -57,6 +58,7 @@ class ScenePool:
             if clash:
                 raise PoolError(f"objects {sorted(clash)} may also be drawn as distractors: "
                                 "their scene names then depend on the draw")
+        check_unique_names(fixed + drawn)
         names = list(instance_names(fixed)) + [d.name for d in drawn]
         self._definitions = {name: d for name, d in zip(names, fixed + drawn)}
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from transgrasp_env.camera import camera_intrinsics, camera_pose_optical
 from transgrasp_env.pr2.names import HEAD_CAMERA
+from transgrasp_env.render_fork_guard import check_can_render
 from transgrasp_env.scene.builder import Scene
 
 OVERVIEW_CAMERA = "overview"
@@ -38,6 +39,7 @@ def write_snapshot(scene: Scene, out_dir: Path, width: int = 640, height: int = 
     out_dir.mkdir(parents=True, exist_ok=True)
     data = mujoco.MjData(scene.model)
     scene.reset(data)
+    check_can_render()
     with mujoco.Renderer(scene.model, height, width) as renderer:
         for camera, filename in ((HEAD_CAMERA, "head_camera.png"),
                                  (OVERVIEW_CAMERA, "overview.png")):

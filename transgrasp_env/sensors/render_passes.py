@@ -31,6 +31,7 @@ import numpy as np
 
 from transgrasp_env.camera import camera_intrinsics
 from transgrasp_env.errors import RenderingError
+from transgrasp_env.render_fork_guard import check_can_render
 
 SKY_HIDDEN_WITHIN = 20.0  # m: the floor is drawn well beyond this (sky first shows past ~60 m)
 
@@ -52,6 +53,8 @@ class _Pass:
     def __init__(self, model: mujoco.MjModel, camera_id: int, width: int, height: int,
                  segmentation: bool) -> None:
         from mujoco import gl_context  # imported late: the GL backend is chosen at import
+
+        check_can_render()
 
         self._model = model
         self._gl = gl_context.GLContext(width, height)
@@ -163,6 +166,8 @@ class PassRenderer:
         `skip_hidden_sky`: leave the skybox out of the lit pass where `sky_in_view` is False.
         Neither changes a picture; both make it cheaper on a software renderer."""
         from mujoco import gl_context  # imported late: the GL backend is chosen at import
+
+        check_can_render()
 
         windowed = gl_context.GLContext.__module__.endswith("glfw")
         if windowed and not os.environ.get("DISPLAY"):
