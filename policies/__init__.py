@@ -1,7 +1,8 @@
 """Policies that map TransGrasp observations to actions."""
 
 from policies.oracle import OracleGraspPolicy
-from policies.perception import MAX_ACTIONS, PerceivedObject, Perception, PerceptionGraspPolicy
+from policies.perceived import (MAX_ACTIONS, PerceivedObject, PerceivedPolicyConfig, Perception,
+                                PerceptionGraspPolicy)
 
-__all__ = ["MAX_ACTIONS", "OracleGraspPolicy", "PerceivedObject", "Perception",
-           "PerceptionGraspPolicy"]
+__all__ = ["MAX_ACTIONS", "OracleGraspPolicy", "PerceivedObject", "PerceivedPolicyConfig",
+           "Perception", "PerceptionGraspPolicy"]

@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from transgrasp_env.control import Obstacle, PlanFailure
-from transgrasp_env.control.grasp_planner import side_grasp_pose
-from transgrasp_env.control.stand_choice import Choice, arms_for, plan_with_stands
+from transgrasp_env.control import Choice, GraspPlanner, Obstacle, PlanFailure
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import load_object
 from transgrasp_env.scene import PlacedObject, Table
@@ -31,7 +29,7 @@ class OracleGraspPolicy:
 
     def __init__(self, table: Table = Table(), arm: str = "right",
                  base_motion: bool = False) -> None:
-        arms_for(arm)
+        self.planner = GraspPlanner(table, arm, base_motion)
         self.table, self.arm, self.base_motion = table, arm, base_motion
         self.last_plan = None
         self.last_choice: Choice | None = None
@@ -49,8 +47,7 @@ class OracleGraspPolicy:
                               optical_class=definitions[target].optical_class,
                               pose=poses[target], distance=float(np.hypot(*poses[target, :2, 3])),
                               definition=definitions[target])
-        choice = plan_with_stands(self.table, world_from_base, observation["joint_pos"], placed,
-                                  poses[target], others, self.arm, self.base_motion)
+        choice = self.planner.plan(world_from_base, observation["joint_pos"], placed, others)
         base_from_world = np.linalg.inv(world_from_base)
         if isinstance(choice, PlanFailure):
             self.last_plan, self.last_choice = choice, None
@@ -59,7 +56,7 @@ class OracleGraspPolicy:
             grasp = definitions[target].grasps[0]
             point = poses[target, :3, 3] + poses[target, :3, 2] * grasp.height
             local = base_from_world[:3, :3] @ point + base_from_world[:3, 3]
-            pose = side_grasp_pose(local, float(np.arctan2(local[1], local[0])))
+            pose = GraspPlanner.aim(local, float(np.arctan2(local[1], local[0])))
             return grasp_pose_action(pose, grasp.opening)
         self.last_plan, self.last_choice = choice.plan, choice
         return grasp_pose_action(base_from_world @ choice.plan.grasp_pose,

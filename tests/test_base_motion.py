@@ -10,13 +10,12 @@ from gymnasium.utils.env_checker import check_env
 
 import transgrasp_env  # noqa: F401  (registers the env)
 from policies import OracleGraspPolicy
-from transgrasp_env.control import ArmIK
+from transgrasp_env.control import ArmIK, GraspPlanner
 from transgrasp_env.control.base_drive import (MAX_ACCELERATION, MAX_SPEED, MAX_TURN_RATE,
                                                BaseDrive)
 from transgrasp_env.control.base_planner import (BASE_HALF_WIDTH, LEG_HALF, LEG_INSET,
                                                  RING_OFFSET, Stand, drive_path, standing_poses)
 from transgrasp_env.control.grasp_planner import side_grasp_pose
-from transgrasp_env.control.stand_choice import executor_choice
 from transgrasp_env.objects import Grasp
 from transgrasp_env.pr2.model import bare_pr2
 from transgrasp_env.scene import Table
@@ -121,18 +120,24 @@ def test_the_ik_from_a_moved_base_is_the_ik_at_home_moved() -> None:
 
 
 def test_executor_drives_only_when_no_arm_reaches_from_here() -> None:
+    """The executor's rule (`GraspPlanner.execution`) from the commanded pose alone: from
+    here with the arm that reaches it; a pose only a stand reaches, from that stand with base
+    motion and not at all with the base fixed."""
     grasp = Grasp(name="commanded", height=0.06, opening=0.09)
-    near = side_grasp_pose(np.array([0.55, -0.15, 0.81]), 0.0, np.radians(40))
-    here = executor_choice(TABLE, np.eye(4), HOME, "t", grasp, near, "auto", True)
+    moving, fixed = GraspPlanner(TABLE, "auto", base_motion=True), GraspPlanner(TABLE, "right")
+    near = GraspPlanner.aim([0.55, -0.15, 0.81], 0.0, np.radians(40))
+    here = moving.execution(np.eye(4), HOME, grasp, near)
     assert here is not None and here.stand is None and here.side == "right"
-    left = side_grasp_pose(np.array([0.55, 0.2, 0.81]), 0.0, np.radians(40))
-    assert executor_choice(TABLE, np.eye(4), HOME, "t", grasp, left, "auto", True).side == "left"
-    far = side_grasp_pose(np.array([1.2, 0.0, 0.81]), np.pi, np.radians(40))  # from the back
-    assert executor_choice(TABLE, np.eye(4), HOME, "t", grasp, far, "right", False) is None
-    driven = executor_choice(TABLE, np.eye(4), HOME, "t", grasp, far, "auto", True)
+    left = GraspPlanner.aim([0.55, 0.2, 0.81], 0.0, np.radians(40))
+    assert moving.execution(np.eye(4), HOME, grasp, left).side == "left"
+    far = GraspPlanner.aim([1.2, 0.0, 0.81], np.pi, np.radians(40))  # from the back
+    assert fixed.execution(np.eye(4), HOME, grasp, far) is None
+    driven = moving.execution(np.eye(4), HOME, grasp, far)
     assert driven is not None and driven.stand is not None and driven.stand.edge == "back"
     assert driven.path[0] == (0.0, 0.0, 0.0)
     assert driven.path[-1][:2] == pytest.approx((driven.stand.x, driven.stand.y))
+    with pytest.raises(ValueError, match="arm"):
+        GraspPlanner(TABLE, "both")
 
 
 def test_base_ee_delta_passes_check_env_and_drives_in_the_base_frame() -> None:
@@ -176,6 +181,7 @@ def test_arm_options_are_checked_and_the_left_arm_moves() -> None:
     env.close()
 
 
+@pytest.mark.slow
 def test_a_far_oracle_grasp_drives_round_the_table_and_lifts() -> None:
     env = gym.make("TransGrasp/PR2GlassGrasp-v0", obs_mode="state", control_mode="grasp_pose",
                    arm="auto", base_motion=True, target="beaker_250ml",

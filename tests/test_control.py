@@ -3,6 +3,8 @@ taught grasps, glass that breaks when squeezed too hard, and a grasp that lifts.
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from transgrasp_env.control import (MAX_OBSTACLES, ArmIK, Gripper, GraspSequence
                                     look_at, run_grasp)
 from transgrasp_env.control.arm_model import arm_model, home_configuration, obstacle_geom
 from transgrasp_env.control.grasp_planner import side_grasp_pose
+from transgrasp_env.control.planner_config import PLANNER
 from transgrasp_env.control.grasp_sequence import OPEN_SLACK, Stage
 from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE
 from transgrasp_env.objects import ObjectDefinitionError, load_object
@@ -130,7 +133,7 @@ def test_a_way_in_the_waypoint_chain_misses_is_still_walked(ik, monkeypatch) -> 
     walked = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
                                           table.height + 0.2)
     assert chained is not None and walked is not None
-    assert walked.above[2, 3] == pytest.approx(table.height + 0.2 + grasp_planner.SAFE_ABOVE_OBJECTS)
+    assert walked.above[2, 3] == pytest.approx(table.height + 0.2 + PLANNER.safe_above_objects)
     position_error, orientation_error = pose_error(ik.tool_pose(walked.lift_path[-1]), walked.lift)
     assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
     far = side_grasp_pose(np.array([1.5, -0.2, table.height + 0.12]), 0.0)
@@ -151,7 +154,7 @@ def test_where_the_walks_get_stuck_the_plan_moves_the_torso_or_swings_in(ik, mon
     walk = grasp_planner.track_path
 
     def held_torso_stuck(ik_, q, poses, speed, move_torso, *args, **kwargs):
-        if speed == grasp_planner.APPROACH_SPEED and not move_torso:
+        if speed == PLANNER.approach_speed and not move_torso:
             return None
         return walk(ik_, q, poses, speed, move_torso, *args, **kwargs)
 
@@ -180,13 +183,14 @@ def test_where_the_walks_get_stuck_the_plan_moves_the_torso_or_swings_in(ik, mon
 def test_a_way_over_that_sags_below_its_line_near_the_glass_is_refused(ik) -> None:
     """Sagging far off the line matters where it passes the glass (the grasp point, the
     backoff beyond `above`), not on the way there."""
-    from transgrasp_env.control.grasp_planner import TRANSIT_DIP, TRANSIT_SPEED, _dips
+    from transgrasp_env.control.grasp_planner import dips_near_glass
 
     table = Table()
     a, b = np.array([0.55, -0.3, table.height + 0.35]), np.array([0.6, 0.0, table.height + 0.3])
     start = ik.solve(home_configuration(), side_grasp_pose(a, 0.0)).q
     above = side_grasp_pose(b, 0.0)  # the glass stands at (0.7, 0.0)
-    steps = int(np.ceil(np.linalg.norm(b - ik.tool_pose(start)[:3, 3]) / (TRANSIT_SPEED * ik.dt)))
+    steps = int(np.ceil(np.linalg.norm(b - ik.tool_pose(start)[:3, 3])
+                        / (PLANNER.transit_speed * ik.dt)))
 
     def walk(sag: float, where: float) -> tuple[np.ndarray, ...]:
         q, path = start, []
@@ -196,17 +200,17 @@ def test_a_way_over_that_sags_below_its_line_near_the_glass_is_refused(ik) -> No
             path.append(q)
         return tuple(path)
 
-    assert not _dips(ik, start, walk(0.0, 0.9), above)
-    assert not _dips(ik, start, walk(TRANSIT_DIP / 2, 0.9), above)
-    assert not _dips(ik, start, walk(2 * TRANSIT_DIP, 0.3), above)  # 25 cm from the glass
-    assert _dips(ik, start, walk(2 * TRANSIT_DIP, 0.9), above)  # 11 cm from it
+    assert not dips_near_glass(ik, start, walk(0.0, 0.9), above)
+    assert not dips_near_glass(ik, start, walk(PLANNER.transit_dip / 2, 0.9), above)
+    assert not dips_near_glass(ik, start, walk(2 * PLANNER.transit_dip, 0.3), above)  # 25 cm
+    assert dips_near_glass(ik, start, walk(2 * PLANNER.transit_dip, 0.9), above)  # 11 cm
 
 
 def test_the_way_over_keeps_a_wider_clearance_from_the_other_objects() -> None:
     """The arm lags its command on the way over: a path that skims an object's top by the
     gripper's tight clearance (kept clear by `keeps_clear`) is refused all the same, and
     taken once the object is a little shorter."""
-    from transgrasp_env.control.grasp_planner import (OVER_CLEARANCE, keeps_clear, motion_clear,
+    from transgrasp_env.control.grasp_planner import (keeps_clear, motion_clear,
                                                       plan_waypoints)
     from transgrasp_env.objects import Grasp
 
@@ -227,13 +231,14 @@ def test_the_way_over_keeps_a_wider_clearance_from_the_other_objects() -> None:
             low, high = (top, high) if min(ik.obstacle_gap(q) for q in over) > gap else (low, top)
         return ArmIK(obstacles=[Obstacle(float(x), float(y), 0.01, low)])
 
-    skimming = standing_under(OVER_CLEARANCE / 2)
+    skimming = standing_under(PLANNER.over_clearance / 2)
     assert all(keeps_clear(skimming, list(path)) for path in
                (plan.transit, plan.approach, plan.lift_path))
     assert not motion_clear(skimming, plan)
-    assert motion_clear(standing_under(2 * OVER_CLEARANCE), plan)
+    assert motion_clear(standing_under(2 * PLANNER.over_clearance), plan)
 
 
+@pytest.mark.slow
 def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_tolerance(
         monkeypatch) -> None:
     """A perceived table's front edge is known to a centimetre: the plan must be one the
@@ -242,8 +247,8 @@ def test_a_grasp_is_taken_only_if_the_executor_reaches_it_on_a_table_off_by_the_
     from transgrasp_env.control import grasp_planner
     from transgrasp_env.scene import PlacedObject
 
-    monkeypatch.setattr(grasp_planner, "YAW_OFFSETS", np.radians([0, 15, -15]))
-    monkeypatch.setattr(grasp_planner, "PITCHES", np.radians([0, 20]))
+    monkeypatch.setattr(grasp_planner, "PLANNER", dataclasses.replace(
+        PLANNER, yaw_offsets_deg=(0, 15, -15), pitches_deg=(0, 20)))
     table = Table()
     beaker = load_object("beaker_250ml")
     pose = np.eye(4)
@@ -282,7 +287,7 @@ def test_a_perceived_table_is_checked_with_the_edge_the_base_faces_moved_and_its
     (front, back, or the sides from a side stand) a tolerance either way (a front edge no
     nearer than a table may be) and the top a fraction of a millimetre higher and lower;
     on a table known exactly, on it alone."""
-    from transgrasp_env.control.grasp_planner import HEIGHT_TOLERANCE, edge_moved, tables_within
+    from transgrasp_env.control.grasp_planner import edge_moved, tables_within
 
     table = Table()
 
@@ -303,12 +308,13 @@ def test_a_perceived_table_is_checked_with_the_edge_the_base_faces_moved_and_its
     variants = tables_within(table, facing(np.pi / 2), 0.01)
     assert sorted(t.width for t in variants) == pytest.approx([1.38, 1.4, 1.4, 1.42])
     assert sorted(t.height for t in variants) == pytest.approx(
-        [0.75 - HEIGHT_TOLERANCE, 0.75, 0.75, 0.75 + HEIGHT_TOLERANCE])
+        [0.75 - PLANNER.height_tolerance, 0.75, 0.75, 0.75 + PLANNER.height_tolerance])
 
 
+@pytest.mark.slow
 def test_where_the_arm_does_not_reach_the_full_lift_it_lifts_less(ik, monkeypatch) -> None:
-    """The lift rises `LIFT_HEIGHT`, or, where the arm does not get that high, a lower
-    `LOW_LIFT_HEIGHT` that still counts as lifted; a grasp that cannot be lifted that far
+    """The lift rises `PLANNER.lift_height`, or, where the arm does not get that high, a lower
+    `PLANNER.low_lift_height` that still counts as lifted; a grasp that cannot be lifted that far
     either is not planned."""
     from transgrasp_env.control import grasp_planner
     from transgrasp_env.control.grasp_success import LIFTED
@@ -319,15 +325,17 @@ def test_where_the_arm_does_not_reach_the_full_lift_it_lifts_less(ik, monkeypatc
     pose = side_grasp_pose(np.array([0.6, -0.2, table.height + 0.12]), 0.0, np.radians(40))
     full = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
                                         table.height + 0.2)
-    assert full.lift[2, 3] - pose[2, 3] == pytest.approx(grasp_planner.LIFT_HEIGHT)
-    monkeypatch.setattr(grasp_planner, "LIFT_HEIGHT", 2.0)  # out of any arm's reach
+    assert full.lift[2, 3] - pose[2, 3] == pytest.approx(PLANNER.lift_height)
+    monkeypatch.setattr(grasp_planner, "PLANNER",
+                        dataclasses.replace(PLANNER, lift_height=2.0))  # out of any reach
     low = grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
                                        table.height + 0.2)
-    assert low.lift[2, 3] - pose[2, 3] == pytest.approx(grasp_planner.LOW_LIFT_HEIGHT)
-    assert grasp_planner.LOW_LIFT_HEIGHT > LIFTED
+    assert low.lift[2, 3] - pose[2, 3] == pytest.approx(PLANNER.low_lift_height)
+    assert PLANNER.low_lift_height > LIFTED
     position_error, orientation_error = pose_error(ik.tool_pose(low.lift_path[-1]), low.lift)
     assert position_error <= POSITION_TOLERANCE and orientation_error <= ORIENTATION_TOLERANCE
-    monkeypatch.setattr(grasp_planner, "LOW_LIFT_HEIGHT", 2.0)
+    monkeypatch.setattr(grasp_planner, "PLANNER", dataclasses.replace(
+        PLANNER, lift_height=2.0, low_lift_height=2.0))
     assert grasp_planner.plan_waypoints(ik, home_configuration(), "x", grasp, pose,
                                         table.height + 0.2) is None
 
@@ -364,7 +372,6 @@ def test_the_corridor_rises_with_the_approach_and_ends_at_the_fingertips() -> No
 
 def test_the_palm_box_bounds_the_pr2_palm() -> None:
     """The planner's palm box is the palm mesh's extent in the tool frame."""
-    from transgrasp_env.control.grasp_planner import PALM_BOX
     from transgrasp_env.pr2.names import tool_frame
 
     model = arm_model("right")
@@ -379,8 +386,8 @@ def test_the_palm_box_bounds_the_pr2_palm() -> None:
                                + model.mesh_vertnum[mesh]]
     world = vertices @ data.geom_xmat[palm].reshape(3, 3).T + data.geom_xpos[palm]
     local = (world - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
-    np.testing.assert_allclose(local.min(0), [low for low, _ in PALM_BOX], atol=1e-3)
-    np.testing.assert_allclose(local.max(0), [high for _, high in PALM_BOX], atol=1e-3)
+    np.testing.assert_allclose(local.min(0), [low for low, _ in PLANNER.palm_box], atol=1e-3)
+    np.testing.assert_allclose(local.max(0), [high for _, high in PLANNER.palm_box], atol=1e-3)
 
 
 def test_a_steep_approach_low_on_a_short_glass_puts_the_palm_on_its_rim() -> None:

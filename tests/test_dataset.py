@@ -154,6 +154,7 @@ def test_models_are_in_millimetres_with_their_symmetry(small_set: Path) -> None:
     assert bop.model(beaker).bounds[1][2] == pytest.approx(95.0, abs=0.5)
 
 
+@pytest.mark.slow
 def test_the_files_do_not_depend_on_the_workers_and_a_rerun_resumes(tmp_path: Path) -> None:
     config = DatasetConfig(scenes=2, views=2, seed_start=310, width=160, height=120)
     one, two = tmp_path / "one", tmp_path / "two"

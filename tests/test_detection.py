@@ -23,6 +23,7 @@ from perception.detection.table_plane import TablePlane, fit_table_plane
 from perception.pose_model import PoseModel, silhouette, upright_pose
 from perception.detection.transparency import (darkening, see_through_fraction,
                                                transparency_scores)
+from tests.synthetic import tilted_table
 
 CONFIG = DetectionConfig()
 K = np.array([[525.0, 0, 160], [0, 525.0, 120], [0, 0, 1]])
@@ -100,7 +101,6 @@ def test_glass_like_region_scores_high_and_opaque_like_region_low():
     del grey, hsv
 
 
-
 def _check_ring(mask: np.ndarray, ring: np.ndarray) -> None:
     """The surrounding ring's properties: outside the mask, inside the window round it, as
     large as the mask where the window allows, and made of the outside pixels nearest to it."""
@@ -123,7 +123,7 @@ def _check_ring(mask: np.ndarray, ring: np.ndarray) -> None:
 @pytest.mark.parametrize("centre, r", [((100, 120), 25), ((3, 4), 12), ((316, 236), 30),
                                        ((160, 120), 2), ((160, 120), 200)])
 def test_windowed_ring_and_scores_equal_the_full_frame_ones(centre, r):
-    from perception.detection.detector import _window_scores
+    from perception.detection.detector import window_scores
     from perception.detection.transparency import darkening, surrounding_ring
 
     rng = np.random.default_rng(r)
@@ -138,23 +138,23 @@ def test_windowed_ring_and_scores_equal_the_full_frame_ones(centre, r):
     # the big window fraction forces the full-frame fallback
     for config in (CONFIG, DetectionConfig(sd_window_fraction=1.0)):
         full = transparency_scores(grey, hsv, highlights, region, config, ring)
-        windowed, ring_c, rows, cols = _window_scores(grey, hsv, highlights, region, config)
+        windowed, ring_c, rows, cols = window_scores(grey, hsv, highlights, region, config)
         assert windowed == full
         assert np.array_equal(ring_c, ring[rows, cols]) and not ring[~_in(rows, cols)].any()
         assert darkening(grey[rows, cols], region[rows, cols], ring_c) == darkening(grey, region,
                                                                                     ring)
-    from perception.detection.detector import _window_local_highlight
+    from perception.detection.detector import window_local_highlight
     from perception.detection.transparency import local_highlight
     everywhere = np.ones(region.shape, bool)
     left_half = np.indices(region.shape)[1] < centre[0]
     for contrast in (20.0, 0.0, -1.0, 120.0):
         config = DetectionConfig(local_highlight_contrast=contrast)
-        assert (_window_local_highlight(grey, region, everywhere, config)
+        assert (window_local_highlight(grey, region, everywhere, config)
                 == local_highlight(grey, region, config))
         # only the ring's pixels with a depth reading set the reference (if enough of them)
         read = ring & left_half
         expected = local_highlight(grey, region, config, read if read.sum() >= 20 else ring)
-        assert _window_local_highlight(grey, region, left_half, config) == expected
+        assert window_local_highlight(grey, region, left_half, config) == expected
 
 
 def _in(rows: slice, cols: slice) -> np.ndarray:
@@ -313,15 +313,6 @@ BEAKER = PoseModel.from_profile("beaker", np.array([[0.035, 0.0], [0.035, 0.095]
 TUBE = PoseModel.from_profile("tube", np.array([[0.015, 0.0], [0.008, 0.01], [0.008, 0.15]]))
 
 
-def _table() -> TablePlane:
-    """The tilted table of `_plane_depth` as a TablePlane (everything inside its hull)."""
-    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
-    frame_basis = np.array([[1.0, 0.0, 0.0], np.cross(normal, [1.0, 0.0, 0.0])])
-    hull = np.array([[-9, -9], [9, -9], [9, 9], [-9, 9]], np.float32)
-    return TablePlane(normal=normal, offset=0.8, hull=hull, basis=frame_basis,
-                      inlier_count=1000)
-
-
 def _foot(model: PoseModel, u: float, v: float, plane: TablePlane) -> np.ndarray:
     (foot,) = feet_behind_pixel(u, v, plane, K, np.array([model.foot_radius]), plane.frame)
     return foot
@@ -343,7 +334,7 @@ def _box(mask: np.ndarray) -> tuple[int, int, int, int]:
 
 
 def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> None:
-    plane = _table()
+    plane = tilted_table()
     beaker = _standing(BEAKER, 150, 200, plane)
     tube = _standing(TUBE, 168, 178, plane)  # behind, to the right, overlapping in the image
     merged = beaker | tube
@@ -364,7 +355,7 @@ def test_two_overlapping_glass_silhouettes_are_split_between_the_objects() -> No
 def test_a_tube_mostly_hidden_behind_a_beaker_is_split_off_by_what_it_leaves() -> None:
     """A tube standing behind a beaker shows little more than its top above the beaker: it
     adds too little IoU to count, but it explains nearly all the beaker leaves."""
-    plane = _table()
+    plane = tilted_table()
     beaker = _standing(BEAKER, 150, 200, plane)
     tube = _standing(TUBE, 154, 170, plane)
     merged = beaker | tube
@@ -387,7 +378,7 @@ def test_a_tube_in_front_of_a_goblet_is_split_off_by_its_foot_below_the_goblets(
     """A thin tube in front of a goblet, half hidden in its silhouette, adds too little IoU
     to count; what the goblet leaves is mostly below its foot, the tube's foot: split off
     where the pair explains the silhouette well, left whole where that is not asked."""
-    plane = _table()
+    plane = tilted_table()
     goblet, tube = _standing(GOBLET, 150, 190, plane), _standing(TUBE, 154, 210, plane)
     merged = goblet | tube
     assert 0.4 < np.count_nonzero(tube & ~goblet) / np.count_nonzero(tube) < 0.5
@@ -406,7 +397,7 @@ def test_an_object_the_task_names_is_split_off_a_silhouette_for_a_smaller_gain()
     """A tube behind a goblet, a third of it hidden, adds less IoU than glass nothing named
     must: detection keeps the silhouette whole. Looked for by name, it is split off and
     placed where it stands; a name already found, or too small a gain, changes nothing."""
-    plane = _table()
+    plane = tilted_table()
     goblet, tube = _standing(GOBLET, 150, 190, plane), _standing(TUBE, 132, 162, plane)
     merged = goblet | tube
     models = (GOBLET, BEAKER, TUBE)
@@ -441,7 +432,7 @@ def test_an_object_the_task_names_is_joined_from_the_pieces_it_is_seen_broken_in
     """A tube whose hole the Kinect breaks in three (each piece rejected): looked for by
     name, the pieces standing one above another are joined and placed as the tube where it
     stands; pieces side by side, or a union another model fits best, stay as they were."""
-    plane = _table()
+    plane = tilted_table()
     tube = _standing(TUBE, 150, 200, plane)
     rows = np.nonzero(tube.any(axis=1))[0]
     cuts = rows.min() + (rows.max() - rows.min()) * np.array([0.35, 0.65])
@@ -470,7 +461,7 @@ def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> Non
     """A beaker with a tube just behind it makes a silhouette a wider jar fits better than
     either alone, and nothing adds to the jar; starting from the beaker, the tube
     explains the rest: the pair wins."""
-    plane = _table()
+    plane = tilted_table()
     jar = PoseModel.from_profile("jar", np.array([[0.042, 0.0], [0.042, 0.1]]))
     beaker, tube = _standing(BEAKER, 150, 200, plane), _standing(TUBE, 168, 190, plane)
     merged = beaker | tube
@@ -483,7 +474,7 @@ def test_a_pair_one_wider_object_fits_best_is_still_split_into_the_pair() -> Non
 
 
 def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
-    plane = _table()
+    plane = tilted_table()
     beaker = _standing(BEAKER, 150, 200, plane)
     strict = dataclasses.replace(CONFIG, overlap_min_exclusive=0.95, overlap_fit_size=8)
     assert len(explain_silhouette(beaker, _box(beaker), plane, K, (BEAKER, TUBE),
@@ -497,7 +488,7 @@ def test_the_model_fit_takes_any_valid_setting_and_tiny_silhouettes() -> None:
 def test_two_objects_may_not_stand_inside_each_other() -> None:
     """A tube whose foot would stand inside the beaker is not a second object: the
     silhouette stays whole; the same tube standing clear of it is split off."""
-    plane = _table()
+    plane = tilted_table()
     beaker = _standing(BEAKER, 150, 200, plane)
     inside = beaker | _standing(TUBE, 158, 196, plane)  # its foot inside the beaker's
     eager = dataclasses.replace(CONFIG, overlap_min_gain=0.01, overlap_min_exclusive=0.1,
@@ -510,7 +501,7 @@ def test_two_objects_may_not_stand_inside_each_other() -> None:
 
 
 def test_one_glass_silhouette_stays_whole_and_a_shadow_strip_fits_no_model() -> None:
-    plane = _table()
+    plane = tilted_table()
     beaker = _standing(BEAKER, 150, 200, plane)
     fit = explain_silhouette(beaker, _box(beaker), plane, K, (BEAKER, TUBE), CONFIG)
     assert len(fit.pieces) == 1 and fit.iou > 0.9
@@ -529,7 +520,7 @@ def _ellipse(cx: int, cy: int, a: int, b: int) -> np.ndarray:
 
 def test_a_glass_hole_without_highlight_is_kept_only_when_a_model_fits_it() -> None:
     depth, _, _ = _plane_depth()
-    plane = _table()
+    plane = tilted_table()
     rng = np.random.default_rng(3)
     for shape, model_fits in ((_standing(BEAKER, 160, 200, plane), True),
                               (_ellipse(160, 190, 70, 12), False)):  # a flat puddle
@@ -552,7 +543,7 @@ def test_a_test_tube_broken_in_two_is_joined_when_its_upper_part_has_no_reading(
     has no reading to see through, the lower is too short for any model. With
     `join_unseen` the two are one candidate, fitted as the tube; without, neither passes."""
     depth, _, _ = _plane_depth()
-    plane = _table()
+    plane = tilted_table()
     tube = _standing(TUBE, 160, 200, plane)
     rows = np.flatnonzero(tube.any(axis=1))
     gap = (np.arange(240)[:, None] >= rows[0] + 0.45 * len(rows)) & \
@@ -579,12 +570,12 @@ def test_a_test_tube_broken_in_two_is_joined_when_its_upper_part_has_no_reading(
 def test_a_tall_cylinder_broken_in_two_is_joined_though_each_part_fits_something() -> None:
     """A tall cylinder's hole broken across its middle leaves two parts that each pass for
     a beaker, poorly: with `join_weak_fit` they are one, fitted as the cylinder."""
-    from perception.detection.detector import _joined_parts, make_candidate
+    from perception.detection.detector import joined_parts, make_candidate
 
     cylinder = PoseModel.from_profile("cylinder", np.array(
         [[0.0375, 0.0], [0.0375, 0.01], [0.018, 0.012], [0.018, 0.25]]))
     models = (BEAKER, TUBE, cylinder)
-    plane = _table()
+    plane = tilted_table()
     whole = _standing(cylinder, 160, 215, plane)
     rows = np.flatnonzero(whole.any(axis=1))
     row = np.arange(240)[:, None]
@@ -593,9 +584,9 @@ def test_a_tall_cylinder_broken_in_two_is_joined_though_each_part_fits_something
              make_candidate(whole & (row >= cut + int(0.1 * len(rows))), {})]
     fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, CONFIG) for c in parts]
     assert all(CONFIG.overlap_min_fit <= f.iou < CONFIG.join_weak_fit for f in fits)
-    joined, joined_fits, _ = _joined_parts(parts, fits, plane, K, models, CONFIG)
+    joined, joined_fits, _ = joined_parts(parts, fits, plane, K, models, CONFIG)
     assert len(joined) == 1 and joined_fits[0].placements[0].model.name == "cylinder"
-    apart, _, _ = _joined_parts(parts, fits, plane, K, models,
+    apart, _, _ = joined_parts(parts, fits, plane, K, models,
                                 dataclasses.replace(CONFIG, join_weak_fit=0.0))
     assert len(apart) == 2
 
@@ -605,7 +596,7 @@ def test_a_test_tube_all_hole_is_kept_only_when_a_model_fits_it_closely() -> Non
     is kept when a known object fits it with IoU >= `unseen_min_fit`, and not when the
     fit is asked to be closer than it is."""
     depth, _, _ = _plane_depth()
-    plane = _table()
+    plane = tilted_table()
     tube = _standing(TUBE, 160, 200, plane)
     for shape, config, found in ((tube, CONFIG, True),
                                  (tube, dataclasses.replace(CONFIG, unseen_min_fit=1.0), False)):

@@ -24,6 +24,7 @@ def make(**kwargs) -> gym.Env:
     return gym.make(PR2_GLASS_GRASP_ID, **{**SMALL, **kwargs})
 
 
+@pytest.mark.slow
 def test_make_without_prior_import_and_registration_defaults() -> None:
     code = ("import gymnasium, sys; env = gymnasium.make('transgrasp_env:TransGrasp/"
             "PR2GlassGrasp-v0', obs_mode='state'); print(env.spec.max_episode_steps, "
@@ -282,6 +283,7 @@ def test_make_vec(mode) -> None:
     envs.close()
 
 
+@pytest.mark.slow
 def test_demo_command_writes_video_and_summary(tmp_path, capsys) -> None:
     from transgrasp.cli import main
 

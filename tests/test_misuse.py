@@ -94,6 +94,7 @@ def test_default_grasp_logs_differ_by_every_setting_that_changes_results() -> No
     assert len(stems) == 32
 
 
+@pytest.mark.slow
 def test_eval_grasp_refuses_another_settings_log_and_redoes_a_foreign_record(tmp_path) -> None:
     out = tmp_path / "grasp.json"
     truth = GraspEvalConfig(scenes=1, seed_start=0, poses="truth")

@@ -9,10 +9,19 @@ import numpy as np
 import pytest
 
 import transgrasp_env
-from policies import PerceptionGraspPolicy
+from policies import PerceivedPolicyConfig, PerceptionGraspPolicy
 from transgrasp.experiments.results_log import ResultsLog
 from transgrasp_env import PR2_GLASS_GRASP_ID
 from transgrasp_env.control import GraspSequence
+
+
+CONFIG = PerceivedPolicyConfig()
+
+
+def _planned(policy: PerceptionGraspPolicy, perception, observation: dict):
+    """What `policy` makes of `perception`: the Choice it acts on, or the PlanFailure."""
+    policy.act(perception, observation)
+    return policy.last_choice if policy.last_choice is not None else policy.last_plan
 
 
 class NoPeeking(dict):
@@ -24,15 +33,6 @@ class NoPeeking(dict):
     get = __getattr__ = __contains__ = __iter__ = __getitem__
 
 
-def _start_with_base_motion() -> dict:
-    """The first observation of seed 0 with base motion (state mode: the policy's planning
-    needs only the base pose and joints; the views are handed in)."""
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose",
-                   base_motion=True)
-    observation, _ = sim.reset(seed=0)
-    sim.close()
-    return observation
-
 
 @pytest.fixture(scope="module")
 def env():
@@ -41,6 +41,7 @@ def env():
     env.close()
 
 
+@pytest.mark.slow
 def test_the_policy_grasps_from_the_observation_alone(env) -> None:
     observation, info = env.reset(seed=1)
     policy = PerceptionGraspPolicy()
@@ -91,6 +92,7 @@ def test_a_commanded_grasp_is_executed_knowing_only_the_table() -> None:
         assert plans[0].reason == plans[1].reason
 
 
+@pytest.mark.slow
 def test_table_6_2_counts_every_placement_with_one_cause(tmp_path) -> None:
     from transgrasp.experiments.grasp_eval import (CAUSES, GraspEvalConfig, placement,
                                                    run_grasp_eval)
@@ -121,8 +123,8 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
     table, takes it over the front of its own base. A back edge along the image's top row
     is not taken as seen."""
     from perception.detection import TablePlane
-    from policies.perception import FRONT_BORDER_PX, TABLE_MARGIN, TOP_OVER_BASE, _table
-    from transgrasp_env.control.base_planner import BASE_HALF_WIDTH
+    from policies.perceived import perceived_table
+    from transgrasp_env.control import base_front
 
     K = np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]])
     tilt = np.radians(30)  # optical frame: z ahead and down, y down, x to the robot's right
@@ -148,18 +150,18 @@ def test_a_table_edge_out_of_view_is_taken_over_the_base_front() -> None:
         hull = ((in_camera + offset * normal) @ basis.T).astype(np.float32)
         plane = TablePlane(normal=normal, offset=float(offset), hull=hull, basis=basis,
                            inlier_count=1000)
-        return _table(plane, world_from_camera, K, (480, 640), np.eye(4))
+        return perceived_table(plane, world_from_camera, K, (480, 640), np.eye(4), CONFIG)
 
     seen, back_seen = table_from(bottom[0] + 0.1)
     assert back_seen
-    assert seen.front == pytest.approx(bottom[0] + 0.1 - TABLE_MARGIN, abs=1e-6)
+    assert seen.front == pytest.approx(bottom[0] + 0.1 - CONFIG.table_margin, abs=1e-6)
     assert seen.height == pytest.approx(0.75, abs=1e-6)
     cut, _ = table_from(bottom[0])  # the view ends on the table
-    assert cut.front == pytest.approx(BASE_HALF_WIDTH - TOP_OVER_BASE, abs=1e-9)
-    above, _ = table_from(on_table(479.0 - FRONT_BORDER_PX + 1)[0])  # cut a few rows up
+    assert cut.front == pytest.approx(base_front(np.eye(4)) - CONFIG.top_over_base, abs=1e-9)
+    above, _ = table_from(on_table(479.0 - CONFIG.front_border_px + 1)[0])  # cut a few rows up
     assert above.front == pytest.approx(cut.front, abs=1e-9)
-    assert cut.front + cut.depth == pytest.approx(1.5 + TABLE_MARGIN, abs=1e-6)
-    assert bottom[0] - TABLE_MARGIN > cut.front  # what it saw ends farther out than that
+    assert cut.front + cut.depth == pytest.approx(1.5 + CONFIG.table_margin, abs=1e-6)
+    assert bottom[0] - CONFIG.table_margin > cut.front  # what it saw ends farther out than that
     assert not table_from(bottom[0] + 0.1, on_table(0.0)[0])[1]  # it ends at the top row
 
 
@@ -175,153 +177,157 @@ def test_each_grasp_setting_logs_to_its_own_file() -> None:
         "grasp_perceived_either_arm_base_motion_seeds_9"
 
 
-def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_side() -> None:
+@pytest.mark.slow
+def test_a_target_not_found_sends_the_robot_to_look_closer_then_from_another_side(
+        start_with_base_motion) -> None:
     """With base motion, a frame without the target is answered by a drive to look closer
     at the farthest thing it could not make out; a second such frame by a drive to a stand
     facing the table from another side, looking at the middle of what it saw; a third, by
     `not_detected`."""
     from perception.detection.detector import Detection
-    from policies.perception import NEW_SIDE, SIDE_LOOK_SHIFTS, Perception, _heading, _turn
+    from policies.perceived import Perception, heading_of, turn_between
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     spots = [Obstacle(1.3, -0.5, 0.04, 0.9), Obstacle(1.35, 0.45, 0.04, 0.9),
              Obstacle(1.4, 0.0, 0.04, 0.9), Obstacle(0.6, 0.1, 0.04, 0.9)]
     seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}), objects=(),
                       obstacles=tuple(spots), table=Table())
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-    choice = policy._plan(seen, observation)
+    choice = _planned(policy, seen, observation)
     assert policy.looking and choice.stand is not None
     point = choice.plan.grasp_pose[:2, 3]
     np.testing.assert_allclose(point, [1.35, 0.45], atol=1e-9)  # the farthest from the robot
-    side = policy._plan(seen, observation)
+    side = _planned(policy, seen, observation)
     assert policy.looking and side.stand is not None
     start = np.asarray(observation["base_pose"], dtype=float)
-    assert _turn(_heading(side.stand.pose), _heading(start)) >= NEW_SIDE
+    assert turn_between(heading_of(side.stand.pose), heading_of(start)) >= CONFIG.new_side
     middle = np.mean([(o.x, o.y) for o in spots], axis=0)
     shift = middle - side.plan.grasp_pose[:2, 3]  # the spot moved along a table axis
     assert min(abs(shift)) < 1e-9
-    assert np.isclose(np.linalg.norm(shift), SIDE_LOOK_SHIFTS).any()
-    assert policy._plan(seen, observation).reason == "not_detected"
+    assert np.isclose(np.linalg.norm(shift), CONFIG.side_look_shifts).any()
+    assert _planned(policy, seen, observation).reason == "not_detected"
     policy.reset()
-    assert policy._plan(seen, observation).stand is not None  # a new episode looks again
+    assert _planned(policy, seen, observation).stand is not None  # a new episode looks again
 
 
-def test_a_look_from_another_side_faces_a_side_no_view_was_taken_from() -> None:
+@pytest.mark.slow
+def test_a_look_from_another_side_faces_a_side_no_view_was_taken_from(
+        start_with_base_motion) -> None:
     """Glass hidden from two views stays hidden from their sides: the look from another
-    side faces at least `NEW_SIDE` off every heading the robot has looked from, not only
+    side faces at least `CONFIG.new_side` off every heading the robot has looked from, not only
     off the heading it stands at now."""
     from perception.detection.detector import Detection
-    from policies.perception import NEW_SIDE, Perception, _heading, _turn
+    from policies.perceived import Perception, heading_of, turn_between
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}), objects=(),
                       obstacles=(Obstacle(0.9, -0.35, 0.04, 0.9),), table=Table())
     def side_look(history: list[float]) -> float:
         policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-        policy._looks, policy._headings = 1, list(history)  # it looks from another side
-        choice = policy._plan(seen, observation)
+        policy.looks, policy.headings = 1, list(history)  # it looks from another side
+        choice = _planned(policy, seen, observation)
         assert policy.looking and choice.stand is not None
-        return _heading(choice.stand.pose)
+        return heading_of(choice.stand.pose)
 
     first = side_look([])  # the nearest other side
-    assert _turn(first, 0.0) >= NEW_SIDE
+    assert turn_between(first, 0.0) >= CONFIG.new_side
     then = side_look([first])  # a view from that side was taken before the start's
-    assert _turn(then, 0.0) >= NEW_SIDE and _turn(then, first) >= NEW_SIDE
+    assert turn_between(then, 0.0) >= CONFIG.new_side
+    assert turn_between(then, first) >= CONFIG.new_side
 
 
-def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short() -> None:
+@pytest.mark.slow
+def test_a_look_drives_on_the_real_table_even_when_the_perceived_one_is_short(
+        start_with_base_motion) -> None:
     """The view often ends before the table's back edge (from the start, 0.16 m short of it
-    in the median). A look planned on a table up to `UNSEEN_BACK` short must still be
+    in the median). A look planned on a table up to `CONFIG.unseen_back` short must still be
     one the env answers by driving on the real table (not by a grasp from here that its IK
     misses): checked with the back edge farther and the front edge ±2 cm."""
     from perception.detection.detector import Detection
-    from policies.perception import UNSEEN_BACK, Perception
-    from transgrasp_env.control import Obstacle
-    from transgrasp_env.control.stand_choice import executor_choice
+    from policies.perceived import Perception
+    from transgrasp_env.control import GraspPlanner, Obstacle
     from transgrasp_env.objects import Grasp
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     base = np.asarray(observation["base_pose"], dtype=float)
     for spots in ([(0.6, 0.0), (0.62, 0.1)], [(0.9, 0.3), (1.0, -0.2), (0.7, 0.0)]):
         seen = Perception(detection=Detection(candidates=(), rejected=(), timings={}),
                           objects=(), obstacles=tuple(Obstacle(x, y, 0.04, 0.9) for x, y in spots),
-                          table=Table(depth=Table().depth - UNSEEN_BACK))
+                          table=Table(depth=Table().depth - CONFIG.unseen_back))
         policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-        policy._looks = 1  # nothing far: it looks from another side
-        look = policy._plan(seen, observation)
+        policy.looks = 1  # nothing far: it looks from another side
+        look = _planned(policy, seen, observation)
         assert policy.looking, spots
-        real = executor_choice(Table(), base, observation["joint_pos"], "look",
-                               Grasp(name="look", height=0.08, opening=0.08),
-                               look.plan.grasp_pose, "auto", True)
+        real = GraspPlanner(Table(), "auto", base_motion=True).execution(
+            base, observation["joint_pos"], Grasp(name="look", height=0.08, opening=0.08),
+            look.plan.grasp_pose, "look")
         assert real is not None and real.stand is not None, spots
 
 
-def test_a_look_is_planned_on_the_table_every_view_showed(monkeypatch) -> None:
+@pytest.mark.slow
+def test_a_look_is_planned_on_the_table_every_view_showed(
+        monkeypatch, start_with_base_motion) -> None:
     """Seen from a side, the table's front edge is out of view (the side view's table
     starts far out): a look is planned on the table covering every view of the episode."""
     from perception.detection.detector import Detection
-    from policies import perception
-    from transgrasp_env.control import Obstacle
+    from policies import perceived as perception
+    from transgrasp_env.control import GraspPlanner, Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     fronts: list[float] = []
-    choose = perception.executor_choice
-    monkeypatch.setattr(perception, "executor_choice",
-                        lambda table, *args: fronts.append(table.front) or choose(table, *args))
+    execution = GraspPlanner.execution
+    monkeypatch.setattr(GraspPlanner, "execution", lambda planner, *args: fronts.append(
+        planner.table.front) or execution(planner, *args))
     spots = (Obstacle(1.1, 0.25, 0.04, 0.9),)
     nothing = Detection(candidates=(), rejected=(), timings={})
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-    policy._looks = 1  # it looks from another side
-    policy._plan(perception.Perception(nothing, (), spots, Table(), True), observation)
+    policy.looks = 1  # it looks from another side
+    _planned(policy, perception.Perception(nothing, (), spots, Table(), True), observation)
     assert policy.looking and max(fronts) < 0.35
     fronts.clear()
-    policy._looks, policy.looking = 1, False
+    policy.looks, policy.looking = 1, False
     from_the_side = perception.Perception(nothing, (), spots, Table(front=0.65, depth=0.85), True)
-    policy._plan(from_the_side, observation)
+    _planned(policy, from_the_side, observation)
     assert policy.looking and fronts and max(fronts) < 0.35  # not the side view's 0.65
-    assert policy._seen_table.front == pytest.approx(0.3)
-    assert policy._seen_table.front + policy._seen_table.depth == pytest.approx(1.5)
+    assert policy.seen_table.front == pytest.approx(0.3)
+    assert policy.seen_table.front + policy.seen_table.depth == pytest.approx(1.5)
 
 
-def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(monkeypatch) -> None:
+@pytest.mark.slow
+def test_a_look_checks_a_farther_back_edge_only_where_the_view_missed_it(
+        monkeypatch, start_with_base_motion) -> None:
     """A look from another side is planned against a deeper table only when the view may
     have ended before the table's back edge; where it saw that edge, the table it saw."""
     from perception.detection.detector import Detection
-    from policies import perception
-    from transgrasp_env.control import Obstacle
+    from policies import perceived as perception
+    from transgrasp_env.control import GraspPlanner, Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     deeper: list[Table] = []
-    monkeypatch.setattr(perception, "_deeper", lambda table: deeper.append(table) or table)
+    monkeypatch.setattr(GraspPlanner, "on_table",  # the table it takes the view to miss
+                        lambda planner, table: deeper.append(table) or planner)
     for back_seen in (False, True):
         seen = perception.Perception(Detection(candidates=(), rejected=(), timings={}), (),
                                      (Obstacle(1.1, 0.0, 0.04, 0.9),), Table(), back_seen)
         policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-        policy._looks = 1  # it looks from another side
-        policy._plan(seen, observation)
+        policy.looks = 1  # it looks from another side
+        _planned(policy, seen, observation)
         assert policy.looking
         assert bool(deeper) is not back_seen
         deeper.clear()
 
 
-def _start_observation() -> dict:
-    """The state observation of seed 0's start (the base at its start pose)."""
-    sim = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose")
-    observation, _ = sim.reset(seed=0)
-    sim.close()
-    return observation
-
 
 def _seen_beaker(x: float, y: float, score: float):
     """A beaker perceived standing at (x, y) on the default table, matched with `score`."""
-    from policies.perception import PerceivedObject
+    from policies.perceived import PerceivedObject
     from transgrasp_env.scene import Table
 
     pose = np.eye(4)
@@ -329,58 +335,64 @@ def _seen_beaker(x: float, y: float, score: float):
     return PerceivedObject("beaker_250ml", pose, score, None, pose)
 
 
-def test_the_target_is_the_best_match_of_its_model_not_other_glass_taken_for_it() -> None:
+@pytest.mark.slow
+def test_the_target_is_the_best_match_of_its_model_not_other_glass_taken_for_it(
+        start_observation) -> None:
     """Two objects recognised as the target model: one matching it far worse is other glass
     taken for it and is passed over though nearer; two matching it equally well are both
     it, and the nearer is grasped."""
     from perception.detection.detector import Detection
-    from policies.perception import SAME_MATCH, Perception
+    from policies.perceived import Perception
     from transgrasp_env.scene import Table
 
-    observation, beaker = _start_observation(), _seen_beaker
+    observation, beaker = start_observation, _seen_beaker
     nothing = Detection(candidates=(), rejected=(), timings={})
     near, far = beaker(0.5, 0.15, 0.7), beaker(0.65, -0.15, 0.95)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
-    policy._plan(Perception(nothing, (near, far), (), Table()), observation)
+    _planned(policy, Perception(nothing, (near, far), (), Table()), observation)
     assert policy.last_target is far
-    alike = beaker(0.5, 0.15, 0.95 - SAME_MATCH / 2)
-    policy._plan(Perception(nothing, (alike, far), (), Table()), observation)
+    alike = beaker(0.5, 0.15, 0.95 - CONFIG.same_match / 2)
+    _planned(policy, Perception(nothing, (alike, far), (), Table()), observation)
     assert policy.last_target is alike
 
 
-def test_where_the_best_match_has_no_grasp_the_next_recognised_as_the_target_is_tried() -> None:
+@pytest.mark.slow
+def test_where_the_best_match_has_no_grasp_the_next_recognised_as_the_target_is_tried(
+        start_observation) -> None:
     """The best match out of reach (other glass taken for the target, or the target seen
     too far): the worse match that can be grasped is; where none can, the best match's
     failure is what the policy says."""
     from perception.detection.detector import Detection
-    from policies.perception import Perception
+    from policies.perceived import Perception
     from transgrasp_env.control import PlanFailure
     from transgrasp_env.scene import Table
 
-    observation, beaker = _start_observation(), _seen_beaker
+    observation, beaker = start_observation, _seen_beaker
     nothing = Detection(candidates=(), rejected=(), timings={})
     out_of_reach, reachable = beaker(1.15, 0.0, 0.95), beaker(0.5, 0.15, 0.7)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
-    choice = policy._plan(Perception(nothing, (out_of_reach, reachable), (), Table()),
+    choice = _planned(policy, Perception(nothing, (out_of_reach, reachable), (), Table()),
                           observation)
     assert not isinstance(choice, PlanFailure) and policy.last_target is reachable
-    choice = policy._plan(Perception(nothing, (out_of_reach, beaker(1.2, 0.3, 0.7)), (),
+    choice = _planned(policy, Perception(nothing, (out_of_reach, beaker(1.2, 0.3, 0.7)), (),
                                      Table()), observation)
     assert isinstance(choice, PlanFailure) and choice.reason == "unreachable"
     assert policy.last_target is out_of_reach
 
 
-def test_where_every_grasp_is_blocked_the_regions_are_planned_at_their_measured_bias() -> None:
+@pytest.mark.slow
+def test_where_every_grasp_is_blocked_the_regions_are_planned_at_their_measured_bias(
+        start_observation) -> None:
     """A ring of regions round the beaker, each bounded a little taller than the corridor
     passes over: planned again with the regions at the bias they are read with (taller
     than they are), it is grasped; regions taller than that bias explains stay blocked,
     and a recognised object's cylinder is never shrunk."""
     from perception.detection.detector import Detection
-    from policies.perception import TIGHTENED, Perception, _view_obstacles
+    from policies.perceived import Perception, view_obstacles
     from transgrasp_env.control import Obstacle, PlanFailure
     from transgrasp_env.scene import Table
 
-    observation, table = _start_observation(), Table()
+    observation, table = start_observation, Table()
     nothing = Detection(candidates=(), rejected=(), timings={})
     beaker = _seen_beaker(0.5, 0.15, 0.9)
 
@@ -389,30 +401,31 @@ def test_where_every_grasp_is_blocked_the_regions_are_planned_at_their_measured_
                               table.height + top) for a in np.radians(np.arange(0, 360, 30)))
 
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto")
-    lower = max(step[1] for step in TIGHTENED)
-    choice = policy._plan(Perception(nothing, (beaker,), ring(0.05), table), observation)
+    lower = max(step[1] for step in CONFIG.tightened)
+    choice = _planned(policy, Perception(nothing, (beaker,), ring(0.05), table), observation)
     assert not isinstance(choice, PlanFailure) and policy.last_target is beaker
-    choice = policy._plan(Perception(nothing, (beaker,), ring(0.05 + lower), table),
+    choice = _planned(policy, Perception(nothing, (beaker,), ring(0.05 + lower), table),
                           observation)
     assert isinstance(choice, PlanFailure) and choice.reason == "blocked"
     neighbour = _seen_beaker(0.7, 0.15, 0.9)
-    shrunk = _view_obstacles(Perception(nothing, (beaker, neighbour), ring(0.05), table),
-                             but=beaker, tightened=TIGHTENED[-1])
+    shrunk = view_obstacles(Perception(nothing, (beaker, neighbour), ring(0.05), table),
+                             but=beaker, tightened=CONFIG.tightened[-1])
     assert shrunk[0].top == pytest.approx(table.height + 0.095)  # the neighbour's model
     assert all(o.top == pytest.approx(table.height + 0.05 - lower) for o in shrunk[1:])
 
 
+@pytest.mark.slow
 def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen(
-        monkeypatch) -> None:
+        monkeypatch, start_with_base_motion) -> None:
     """With base motion, the target it drove to grasp may be missed in the view from the
     stand (a thin tube side on, glass behind glass): the robot grasps it where it saw it
     (the base pose is exact), and what the new view made of it there is no obstacle."""
     from perception.detection.detector import Detection
-    from policies.perception import Perception, PerceivedObject
+    from policies.perceived import Perception, PerceivedObject
     from transgrasp_env.control import Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     pose = np.eye(4)
     pose[:3, 3] = [1.15, 0.1, Table().height]  # beyond reach from the start
     beaker = PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
@@ -428,37 +441,38 @@ def test_a_target_the_new_view_misses_after_a_drive_is_grasped_where_it_was_seen
     grasp_point = policy.last_plan.grasp_pose[:2, 3]
     assert np.hypot(*(grasp_point - pose[:2, 3])) < 0.01
     fresh = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
-    fresh._looks = 2  # no look left: the same view alone finds nothing
-    assert fresh._plan(from_the_stand, observation).reason == "not_detected"
+    fresh.looks = 2  # no look left: the same view alone finds nothing
+    assert _planned(fresh, from_the_stand, observation).reason == "not_detected"
 
 
+@pytest.mark.slow
 def test_a_blocked_target_looked_at_from_another_side_is_grasped_where_it_was_seen(
-        monkeypatch) -> None:
+        monkeypatch, start_with_base_motion) -> None:
     """A target blocked from every stand sends the robot to look at its neighbours from
     another side; where the view from there misses the target itself, it is planned where
     it was seen."""
     from perception.detection.detector import Detection
-    from policies import perception
-    from transgrasp_env.control import PlanFailure
+    from policies import perceived as perception
+    from transgrasp_env.control import GraspPlanner, PlanFailure
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     pose = np.eye(4)
     pose[:3, 3] = [0.8, 0.1, Table().height]
     beaker = perception.PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
     nothing = Detection(candidates=(), rejected=(), timings={})
     views = [perception.Perception(nothing, (beaker,), (), Table()),
              perception.Perception(nothing, (), (), Table())]
-    plan = perception.plan_with_stands
+    plan = GraspPlanner.plan
     planned = []
 
-    def blocked_at_first(table, base, q, placed, *args):
+    def blocked_at_first(planner, base, q, placed, obstacles):
         planned.append(placed.pose[:2, 3].copy())
         if len(planned) == 1:
             return PlanFailure(placed.name, "blocked", "its neighbours, seen from here")
-        return plan(table, base, q, placed, *args)
+        return plan(planner, base, q, placed, obstacles)
 
-    monkeypatch.setattr(perception, "plan_with_stands", blocked_at_first)
+    monkeypatch.setattr(GraspPlanner, "plan", blocked_at_first)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
     monkeypatch.setattr(policy, "perceive", lambda observation: views.pop(0))
     assert policy(observation) is not None and policy.looking  # to another side
@@ -467,17 +481,18 @@ def test_a_blocked_target_looked_at_from_another_side_is_grasped_where_it_was_se
     np.testing.assert_allclose(planned[1], pose[:2, 3])
 
 
+@pytest.mark.slow
 def test_what_a_view_without_the_target_showed_is_planned_round_after_the_look(
-        monkeypatch) -> None:
+        monkeypatch, start_with_base_motion) -> None:
     """With base motion, the obstacles of a view that missed the target (the robot then
     drives to look) are kept: the view from the new spot may not show them; what stood where
     the target is found is the target, not an obstacle."""
     from perception.detection.detector import Detection
-    from policies import perception
-    from transgrasp_env.control import Obstacle
+    from policies import perceived as perception
+    from transgrasp_env.control import GraspPlanner, Obstacle
     from transgrasp_env.scene import Table
 
-    observation = _start_with_base_motion()
+    observation = start_with_base_motion
     pose = np.eye(4)
     pose[:3, 3] = [1.15, 0.1, Table().height]
     beaker = perception.PerceivedObject("beaker_250ml", pose, 0.9, None, pose)
@@ -486,14 +501,14 @@ def test_what_a_view_without_the_target_showed_is_planned_round_after_the_look(
     unmade_target = Obstacle(1.15, 0.1, 0.04, 0.85)  # the beaker, not made out at first
     views = [perception.Perception(nothing, (), (thermos, unmade_target), Table()),
              perception.Perception(nothing, (beaker,), (), Table())]
-    plan = perception.plan_with_stands
+    plan = GraspPlanner.plan
     obstacles = []
 
-    def recorded(table, base, q, placed, pose, others, *args):
+    def recorded(planner, base, q, placed, others):
         obstacles.append(list(others))
-        return plan(table, base, q, placed, pose, others, *args)
+        return plan(planner, base, q, placed, others)
 
-    monkeypatch.setattr(perception, "plan_with_stands", recorded)
+    monkeypatch.setattr(GraspPlanner, "plan", recorded)
     policy = PerceptionGraspPolicy(target="beaker_250ml", arm="auto", base_motion=True)
     monkeypatch.setattr(policy, "perceive", lambda observation: views.pop(0))
     assert policy(observation) is not None and policy.looking
@@ -508,7 +523,7 @@ def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:
     base has moved since)."""
     from types import SimpleNamespace
 
-    from transgrasp.experiments.grasp_eval import _act
+    from transgrasp.experiments.grasp_eval import choose_action
 
     world_from_base = np.eye(4)
     world_from_base[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  # turned a quarter
@@ -530,7 +545,7 @@ def test_table_6_2_scores_a_target_an_earlier_view_saw() -> None:
     policy = Remembering(last_plan=None, looking=False, last_target=earlier,
                          last_perception=SimpleNamespace(objects=(other,)))
     record: dict = {}
-    action, cause, chosen_right = _act(policy, {"base_pose": world_from_base},
+    action, cause, chosen_right = choose_action(policy, {"base_pose": world_from_base},
                                        {"object_ids": object_ids}, 0, truth, record,
                                        {id(earlier): True})
     assert action is not None and cause is None and chosen_right
@@ -545,7 +560,7 @@ def test_a_named_target_none_was_recognised_as_is_looked_for_in_the_glass_seen(
     "nearest", is not looked for."""
     from perception import ObjectEstimate
     from perception.detection.detector import Detection
-    from policies import perception
+    from policies import perceived as perception
 
     first, looked = (Detection(candidates=(), rejected=(), timings={}) for _ in range(2))
     tube = ObjectEstimate("test_tube_16x150", np.eye(4), 0.9, np.zeros((4, 4), bool))

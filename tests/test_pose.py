@@ -11,6 +11,7 @@ from perception import ObjectEstimate, PoseModel, estimate_poses
 from perception.detection import Detection, TablePlane
 from perception.detection.detector import make_candidate
 from perception.pose_model import silhouette, upright_pose
+from tests.synthetic import tilted_table
 
 K = np.array([[525.0, 0, 159.5], [0, 525.0, 119.5], [0, 0, 1]])
 SHAPE = (240, 320)
@@ -19,14 +20,6 @@ TUBE = PoseModel.from_profile("tube", np.array([[0.015, 0.0], [0.008, 0.01], [0.
 GOBLET = PoseModel.from_profile("goblet", np.array(
     [[0.035, 0.0], [0.035, 0.003], [0.006, 0.01], [0.005, 0.085], [0.018, 0.1], [0.031, 0.125],
      [0.031, 0.2]]))
-
-
-def _table() -> TablePlane:
-    """A table seen from above at 35°, 0.8 m from the camera (everything inside its hull)."""
-    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
-    basis = np.array([[1.0, 0.0, 0.0], np.cross(normal, [1.0, 0.0, 0.0])])
-    hull = np.array([[-9, -9], [9, -9], [9, 9], [-9, 9]], np.float32)
-    return TablePlane(normal=normal, offset=0.8, hull=hull, basis=basis, inlier_count=1000)
 
 
 def _table_depth(plane: TablePlane) -> np.ndarray:
@@ -96,7 +89,7 @@ def test_a_mesh_silhouette_is_the_union_of_its_triangles() -> None:
 
 
 def test_ours_recognises_and_places_objects_standing_on_the_table() -> None:
-    plane = _table()
+    plane = tilted_table()
     truth = [(BEAKER, _on_table(plane, 100, 170)), (TUBE, _on_table(plane, 200, 150)),
              (GOBLET, _on_table(plane, 260, 200))]
     rgb, depth, detection = _frame(truth, plane)
@@ -114,7 +107,7 @@ def test_ours_estimates_the_yaw_of_a_model_that_is_not_round() -> None:
     box = trimesh.creation.box(extents=(0.09, 0.03, 0.1))
     box.apply_translation([0, 0, 0.05])
     model = PoseModel.from_mesh("box", box)
-    plane = _table()
+    plane = tilted_table()
     for yaw in (0.4, 1.2):
         truth = _on_table(plane, 160, 170, yaw)
         rgb, depth, detection = _frame([(model, truth)], plane)
@@ -131,7 +124,7 @@ def test_an_object_partly_hidden_behind_another_is_judged_on_what_shows() -> Non
     """A goblet whose stem and foot stand behind an opaque object shows only its bowl,
     which a beaker standing farther back explains just as well in outline; the readings of
     the object in front say the rest is hidden, not missing."""
-    plane = _table()
+    plane = tilted_table()
     pose = _on_table(plane, 160, 190)
     goblet = _mask(GOBLET, pose)
     hidden_below = np.nonzero(_mask(GOBLET, pose).any(axis=1))[0].max() - 22
@@ -178,7 +171,7 @@ def test_on_the_simulated_kinect_every_thesis_object_is_recognised_and_placed() 
 
 
 def test_bad_input_names_what_was_wrong() -> None:
-    plane = _table()
+    plane = tilted_table()
     rgb, depth, detection = _frame([(BEAKER, _on_table(plane, 160, 170))], plane)
     with pytest.raises(ValueError, match="method"):
         estimate_poses(rgb, depth, K, (BEAKER,), method="magic", detection=detection)
@@ -199,7 +192,7 @@ def test_occupied_cylinders_bound_what_stands_on_the_table() -> None:
     bounds them; pixels accounted for, and regions off the table, give none."""
     from perception import occupied_cylinders
 
-    plane = _table()
+    plane = tilted_table()
     depth = _table_depth(plane)
     box = _on_table(plane, 90, 170)  # a 6 cm wide, 10 cm tall box standing there
     cube = trimesh.creation.box(extents=(0.06, 0.06, 0.1))
@@ -224,7 +217,7 @@ def test_a_tall_object_off_the_images_centre_is_bounded_as_wide_as_it_is() -> No
     wider than the bottle; its cylinder is not, and stands on the bottle's axis."""
     from perception import occupied_cylinders
 
-    plane = _table()
+    plane = tilted_table()
     depth = _table_depth(plane)
     pose = _on_table(plane, 60, 200)
     bottle = PoseModel.from_profile("bottle", np.array([[0.0325, 0.0], [0.0325, 0.25]]))
@@ -243,7 +236,7 @@ def test_a_shadow_widened_hole_is_not_taken_lower_than_it_stands() -> None:
     object's (the arm passing over it must clear it)."""
     from perception import occupied_cylinders
 
-    plane = _table()
+    plane = tilted_table()
     depth = _table_depth(plane)
     dark = _on_table(plane, 160, 190)
     hole = _mask(BEAKER, dark)
@@ -263,7 +256,7 @@ def test_the_projectors_shadow_left_of_a_dark_bottle_does_not_widen_it() -> None
     from perception import occupied_cylinders
     from transgrasp_env.sensors.kernels import projector_shadow_rows_reference
 
-    plane = _table()
+    plane = tilted_table()
     depth = _table_depth(plane)
     pose = _on_table(plane, 200, 200)
     bottle = PoseModel.from_profile("bottle", np.array([[0.0325, 0.0], [0.0325, 0.25]]))
@@ -287,7 +280,7 @@ def test_a_necked_bottle_at_a_wide_views_side_is_as_tall_as_it_stands() -> None:
     the box's middle (there the ray passes the axis 1.5–2 cm lower)."""
     from perception import occupied_cylinders
 
-    plane = _table()
+    plane = tilted_table()
     wide = np.array([[262.5, 0, 159.5], [0, 262.5, 119.5], [0, 0, 1]])  # a Kinect's 63° view
     vv, uu = np.mgrid[:SHAPE[0], :SHAPE[1]]
     rays = np.stack([(uu - 159.5) / 262.5, (vv - 119.5) / 262.5, np.ones(SHAPE)], -1)

@@ -1,4 +1,4 @@
-"""The thesis's pose estimator (perception/pose/thesis.py) on synthetic frames: a Kinect-like
+"""The thesis's pose estimator (perception/pose/thesis/) on synthetic frames: a Kinect-like
 camera (640 × 480) looking down 35° at a table, glass drawn as its exact silhouette,
 slightly brighter than a textured background."""
 
@@ -9,11 +9,16 @@ import numpy as np
 import pytest
 import trimesh
 
-from perception.detection.table_plane import TablePlane
-from perception.pose import thesis
 from perception.pose.config import PoseConfig
 from perception.pose.thesis import estimate_thesis
+from perception.pose.thesis.geometry import (normalise_contour, outer_contour, project_pixels,
+                                             resample_contour, rot_z, rotation_from_vector)
+from perception.pose.thesis.templates import templates_for
+from perception.pose.thesis.view import make_view
+from perception.pose.thesis.matching import icp_rotations, initial_poses, template_chamfers
+from perception.pose.thesis.refine import FreePose, TablePose, final_chamfer, lm_level
 from perception.pose_model import PoseModel, silhouette, upright_pose
+from tests.synthetic import tilted_table
 
 K = np.array([[589.0, 0, 319.5], [0, 609.0, 239.5], [0, 0, 1]])
 H, W = 480, 640
@@ -29,15 +34,7 @@ BOX = PoseModel.from_mesh("box", _box)
 MODELS = (BEAKER, TUBE, GOBLET, BOX)
 
 
-def _table() -> TablePlane:
-    """A table seen by a head camera tilted 35° down (normal towards the camera)."""
-    normal = np.array([0.0, -np.cos(np.radians(35)), -np.sin(np.radians(35))])
-    basis = np.array([[1.0, 0.0, 0.0], np.cross(normal, [1.0, 0.0, 0.0])])
-    hull = np.array([[-9, -9], [9, -9], [9, 9], [-9, 9]], np.float32)
-    return TablePlane(normal=normal, offset=0.8, hull=hull, basis=basis, inlier_count=1000)
-
-
-PLANE = _table()
+PLANE = tilted_table()
 
 
 def _paint(model: PoseModel, pose: np.ndarray, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -119,13 +116,13 @@ def _polygon_mask(angle_deg: float) -> np.ndarray:
 
 @pytest.mark.parametrize("angle", [25.0, -35.0])
 def test_2d_icp_recovers_a_known_rotation(angle):
-    template = thesis._outer_contour(_polygon_mask(0.0).astype(np.uint8))
-    normalised, _, _ = thesis._normalise(thesis._resample(template, CONFIG.contour_points))
-    view = thesis._view(_polygon_mask(angle), np.zeros((H, W), np.uint8), CONFIG)
-    (theta,) = thesis._icp_rotations(normalised[None], view, CONFIG.icp_iterations)
+    template = outer_contour(_polygon_mask(0.0).astype(np.uint8))
+    normalised, _, _ = normalise_contour(resample_contour(template, CONFIG.contour_points))
+    view = make_view(_polygon_mask(angle), np.zeros((H, W), np.uint8), CONFIG)
+    (theta,) = icp_rotations(normalised[None], view, CONFIG.icp_iterations)
     assert abs(np.degrees(theta) - angle) < 2.0
     # and the chamfer of the laid template is small where the unturned one is not
-    laid, unturned = thesis._template_chamfers(normalised[None].repeat(2, 0),
+    laid, unturned = template_chamfers(normalised[None].repeat(2, 0),
                                                np.array([theta, 0.0]), view)
     assert laid < 1.0 < unturned
 
@@ -141,12 +138,12 @@ def _on_axis(model: PoseModel, R: np.ndarray, depth: float) -> np.ndarray:
 def test_weak_perspective_depth_scales_as_one_over_size():
     """The goblet drawn exactly at one of its training rotations, centroid on the optical
     axis: the initial pose's depth follows the silhouette's size."""
-    templates = thesis._templates(GOBLET, K, CONFIG)
+    templates = templates_for(GOBLET, K, CONFIG)
     depths = []
     for depth in (0.6, 1.2):
         mask, grey = _paint(GOBLET, _on_axis(GOBLET, templates.rotations[3], depth))
-        view = thesis._view(mask, grey, CONFIG)
-        best, _ = thesis._initial_poses(GOBLET, K, view, CONFIG)[0]
+        view = make_view(mask, grey, CONFIG)
+        best, _ = initial_poses(GOBLET, K, view, CONFIG)[0]
         centroid = best[:3, :3] @ templates.centroid + best[:3, 3]
         assert abs(centroid[2] - depth) < 0.05 * depth
         depths.append(centroid[2])
@@ -156,12 +153,12 @@ def test_weak_perspective_depth_scales_as_one_over_size():
 def test_weak_perspective_turns_the_template_about_the_optical_axis():
     """A training view turned 0.3 rad in the image: the initial pose is the template's
     rotation turned by that angle about the optical axis (the goblet's axis within 3°)."""
-    templates = thesis._templates(GOBLET, K, CONFIG)
+    templates = templates_for(GOBLET, K, CONFIG)
     turn = 0.3
-    R = thesis._rot_z(turn) @ templates.rotations[3]
+    R = rot_z(turn) @ templates.rotations[3]
     mask, grey = _paint(GOBLET, _on_axis(GOBLET, R, 0.8))
-    view = thesis._view(mask, grey, CONFIG)
-    best, _ = thesis._initial_poses(GOBLET, K, view, CONFIG)[0]
+    view = make_view(mask, grey, CONFIG)
+    best, _ = initial_poses(GOBLET, K, view, CONFIG)[0]
     assert np.degrees(np.arccos(np.clip(best[:3, 2] @ R[:, 2], -1, 1))) < 3.0
     centre = best[:3, :3] @ templates.centroid + best[:3, 3]
     assert np.linalg.norm(centre[:2]) < 0.005  # still on the optical axis
@@ -170,32 +167,32 @@ def test_weak_perspective_turns_the_template_about_the_optical_axis():
 def test_lm_icp_pulls_a_perturbed_pose_back_onto_the_silhouette():
     pose = _standing(GOBLET, 330, 380)
     mask, grey = _paint(GOBLET, pose)
-    view = thesis._view(mask, grey, CONFIG)
+    view = make_view(mask, grey, CONFIG)
     start = pose.copy()
-    start[:3, :3] = thesis._rotation(np.radians([4.0, 0.0, 3.0])) @ pose[:3, :3]
+    start[:3, :3] = rotation_from_vector(np.radians([4.0, 0.0, 3.0])) @ pose[:3, :3]
     start[:3, 3] += [0.008, -0.006, 0.0]  # sideways and up in the image
-    space = thesis._FreePose(GOBLET.points.mean(axis=0))
-    before = thesis._final_chamfer(GOBLET, start, K, view, CONFIG)
+    space = FreePose(GOBLET.points.mean(axis=0))
+    before = final_chamfer(GOBLET, start, K, view, CONFIG)
     refined = start
     for level in view.levels:  # half resolution, then full
-        refined = thesis._lm_level(GOBLET, refined, K, view, level, space, CONFIG)
-    after = thesis._final_chamfer(GOBLET, refined, K, view, CONFIG)
+        refined = lm_level(GOBLET, refined, K, view, level, space, CONFIG)
+    after = final_chamfer(GOBLET, refined, K, view, CONFIG)
     assert before > 3.0 and after < 1.0
-    shift = thesis._pixels(pose[None, :3, 3], K) - thesis._pixels(refined[None, :3, 3], K)
+    shift = project_pixels(pose[None, :3, 3], K) - project_pixels(refined[None, :3, 3], K)
     assert np.linalg.norm(shift) < 2.0  # the foot's pixel
 
 
 def test_table_refinement_recovers_a_slide_and_the_yaw():
     pose = _standing(BOX, 330, 390, yaw=0.4)
     mask, grey = _paint(BOX, pose, seed=1)
-    view = thesis._view(mask, grey, CONFIG)
+    view = make_view(mask, grey, CONFIG)
     frame = PLANE.frame
     start = upright_pose(pose[:3, 3] + 0.012 * frame.along - 0.01 * frame.across, frame,
                          0.4 + np.radians(10))
     refined = start
     for level in view.levels:
-        refined = thesis._lm_level(BOX, refined, K, view, level,
-                                   thesis._TablePose(PLANE, yaw=True), CONFIG)
+        refined = lm_level(BOX, refined, K, view, level,
+                                   TablePose(PLANE, yaw=True), CONFIG)
     assert np.linalg.norm(refined[:3, 3] - pose[:3, 3]) < 0.004
     turn = refined[:3, :3].T @ pose[:3, :3]
     assert abs(np.degrees(np.arctan2(turn[1, 0], turn[0, 0]))) < 5.0  # from 10
@@ -203,9 +200,9 @@ def test_table_refinement_recovers_a_slide_and_the_yaw():
 
 
 def test_templates_are_cached_per_model_and_camera():
-    first = thesis._templates(BOX, K, CONFIG)
-    assert thesis._templates(BOX, K, CONFIG) is first
+    first = templates_for(BOX, K, CONFIG)
+    assert templates_for(BOX, K, CONFIG) is first
     assert len(first.rotations) == CONFIG.template_grid ** 2
-    assert len(thesis._templates(BEAKER, K, CONFIG).rotations) == CONFIG.symmetric_views
-    other = thesis._templates(BOX, K * [[0.5], [0.5], [1]], CONFIG)
+    assert len(templates_for(BEAKER, K, CONFIG).rotations) == CONFIG.symmetric_views
+    other = templates_for(BOX, K * [[0.5], [0.5], [1]], CONFIG)
     assert other is not first

@@ -47,7 +47,7 @@ def test_bodies_out_of_the_scene_are_parked_without_collisions(pool) -> None:
     scene = pool.scene(5)
     model = scene.model
     inside = {o.name for o in scene.objects}
-    parked = [n for n in pool._definitions if n not in inside]
+    parked = [n for n in pool.definitions if n not in inside]
     assert parked  # 6 distractor kinds, 3 drawn
     data = mujoco.MjData(model)
     scene.reset(data)
@@ -65,12 +65,12 @@ def test_bodies_out_of_the_scene_are_parked_without_collisions(pool) -> None:
 def test_env_resets_keep_one_model_and_its_renderers_and_stay_deterministic() -> None:
     env = gym.make("TransGrasp/PR2GlassGrasp-v0", obs_mode="rgbd", width=80, height=60)
     env.reset(seed=0)
-    model, sensor = env.unwrapped.scene.model, env.unwrapped._sensor
+    model, sensor = env.unwrapped.scene.model, env.unwrapped.kinect
     seeds = []
     for seed in (1, 2, 3):
         _, info = env.reset(seed=seed)
         seeds.append(info["scene_seed"])
-        assert env.unwrapped.scene.model is model and env.unwrapped._sensor is sensor
+        assert env.unwrapped.scene.model is model and env.unwrapped.kinect is sensor
     assert len(set(seeds)) == 3
     # after other episodes, a seed gives what a fresh env gives, bit for bit
     fresh = gym.make("TransGrasp/PR2GlassGrasp-v0", obs_mode="rgbd", width=80, height=60)
@@ -116,7 +116,7 @@ def test_only_an_env_that_renders_writes_the_table_top_texels() -> None:
     for obs_mode in ("state", "rgbd"):
         env = gym.make("TransGrasp/PR2GlassGrasp-v0", obs_mode=obs_mode, width=64, height=48)
         env.reset(seed=0)
-        pool = env.unwrapped._pool
+        pool = env.unwrapped.scene_pool
         first = pool.texture_version
         env.reset(seed=1)
         versions[obs_mode] = pool.texture_version - first

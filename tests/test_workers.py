@@ -18,6 +18,7 @@ def _records(out):
     return [without_timings(records[seed]) for seed in sorted(records)]
 
 
+@pytest.mark.slow
 def test_the_records_do_not_depend_on_the_workers(tmp_path) -> None:
     config = DetectionEvalConfig(scenes=2, seed_start=5000, width=160, height=120,
                                  methods=("thesis", "lysenkov"))

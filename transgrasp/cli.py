@@ -25,14 +25,18 @@ def _scene(args: argparse.Namespace) -> int:
     summary = write_snapshot(scene, args.out, args.width, args.height)
     print(f"scene seed {summary['seed']}: {len(summary['objects'])} objects on a table "
           f"{summary['table_height_m']:.2f} m high")
-    print(f"  {'object':28s} {'class':9s} {'distance':>9s}   position (m)")
-    for o in summary["objects"]:
-        x, y, z = o["position_m"]
-        print(f"  {o['name']:28s} {o['optical_class']:9s} {o['distance_m']:8.3f}m   "
-              f"({x:.3f}, {y:.3f}, {z:.3f})")
+    _print_objects([("object", "class", f"{'distance':>9s}   position (m)")] + [
+        (o["name"], o["optical_class"], f"{o['distance_m']:8.3f}m   ({o['position_m'][0]:.3f}, "
+         f"{o['position_m'][1]:.3f}, {o['position_m'][2]:.3f})") for o in summary["objects"]])
     print(f"wrote {args.out / 'head_camera.png'}, {args.out / 'overview.png'}, "
           f"{args.out / 'scene.json'}")
     return 0
+
+
+def _print_objects(rows: list[tuple[str, str, str]]) -> None:
+    """One line per object: its name, its optical class, and what the command says of it."""
+    for name, optical_class, rest in rows:
+        print(f"  {name:28s} {optical_class:9s} {rest}")
 
 
 def _capture(args: argparse.Namespace) -> int:
@@ -56,11 +60,13 @@ def _capture(args: argparse.Namespace) -> int:
     iio.imwrite(args.out / f"{stem}_preview.png", frame_picture(frame))
     print(f"captured seed {args.seed} at {args.width}x{args.height}: "
           f"{np.isnan(frame.depth).mean():.1%} of pixels without depth")
+    rows = []
     for index, obj in enumerate(truth.objects):
         pixels = truth.object_ids == index
         holes = np.isnan(frame.depth[pixels]).mean() if pixels.any() else float("nan")
-        print(f"  {obj.name:28s} {obj.optical_class:9s} {int(pixels.sum()):6d} px, "
-              f"{holes:6.1%} without depth")
+        rows.append((obj.name, obj.optical_class,
+                     f"{int(pixels.sum()):6d} px, {holes:6.1%} without depth"))
+    _print_objects(rows)
     print(f"wrote {', '.join(str(p) for p in paths.values())}, "
           f"{stem}_object_ids.png (0 = no object, i = object i-1), {stem}_preview.png")
     return 0
@@ -234,7 +240,14 @@ def build_parser() -> argparse.ArgumentParser:
     capture.add_argument("--out", type=Path, default=Path("runs/frames"))
     capture.add_argument("--ideal", action="store_true", help="switch every sensor effect off")
     capture.set_defaults(run=_capture)
+    _add_frame_commands(commands)
+    _add_eval_commands(commands)
+    _add_dataset_command(commands)
+    return parser
 
+
+def _add_frame_commands(commands) -> None:
+    """`detect` (one recorded frame) and `demo` (one grasp episode)."""
     detect = commands.add_parser(
         "detect", help="find transparent objects in one RGB-D frame (simulated or a real Kinect's)")
     detect.add_argument("--rgb", type=Path, required=True, help="colour PNG")
@@ -269,6 +282,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--height", type=int, default=480, help="video height (px)")
     demo.set_defaults(run=_demo)
 
+
+def _add_eval_commands(commands) -> None:
+    """`eval detection | pose | grasp`: the thesis's experiments."""
     evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
     experiments = evaluate.add_subparsers(dest="experiment", required=True)
     detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
@@ -315,6 +331,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_worker_arguments(grasp)
     grasp.set_defaults(run=_eval_grasp)
 
+
+def _add_dataset_command(commands) -> None:
+    """`dataset`: a BOP-format data set."""
     dataset = commands.add_parser(
         "dataset", help="write a transparent-object RGB-D data set in the BOP format")
     dataset.add_argument("--scenes", type=int, default=20)
@@ -333,7 +352,6 @@ def build_parser() -> argparse.ArgumentParser:
     dataset.add_argument("--height", type=int, default=480)
     _add_worker_arguments(dataset)
     dataset.set_defaults(run=_dataset)
-    return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -68,6 +68,38 @@ def _perceived(policy: PerceptionGraspPolicy, info: dict) -> list[dict]:
     return out
 
 
+def _summary(policy: str, seed: int, info: dict, grasp: dict | None,
+             perception: PerceptionGraspPolicy, action: np.ndarray | None, base_motion: bool,
+             drives: int, frames: int, wall_seconds: float) -> dict:
+    """summary.json: what happened, what was perceived (against the truth), why it failed."""
+    plan = perception.last_plan
+    return {
+        "policy": policy,
+        "success": bool(info["is_success"]),
+        "broken": bool(info["broken"]),
+        "object": info["target"],
+        "optical_class": info["optical_classes"][info["target_index"]],
+        "seed": int(seed),
+        "scene_seed": int(info["scene_seed"]),
+        "perceived": _perceived(perception, info),
+        "planned_for": (perception.last_target.model if policy == "perception"
+                        and perception.last_target is not None else None),
+        "reason": ("succeeded" if info["is_success"] else
+                   (grasp["reason"] if grasp else getattr(plan, "reason", "failed"))),
+        "detail": grasp["detail"] if grasp else getattr(plan, "detail", ""),
+        "duration": round(float(grasp["duration"]), 3) if grasp else 0.0,
+        "lift_height_m": round(float(info["lift_height"]), 4),
+        "grasp_pose_action": None if action is None else np.round(action.astype(float), 5).tolist(),
+        "base_motion": bool(base_motion),
+        "drives": drives,
+        "arm": grasp["arm"] if grasp else None,
+        "frames": frames,
+        "video": "demo.mp4",
+        "gif": "demo.gif",
+        "wall_seconds": round(wall_seconds, 2),
+    }
+
+
 def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
              height: int = 480, base_motion: bool = False, target: str = "nearest",
              target_range: tuple[float, float] | None = None) -> dict:
@@ -113,32 +145,8 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
         video += [video[-1]] * (FPS // 2)  # hold the last picture half a second
     finally:
         env.close()
-    plan = perception.last_plan
-    summary = {
-        "policy": policy,
-        "success": bool(info["is_success"]),
-        "broken": bool(info["broken"]),
-        "object": info["target"],
-        "optical_class": info["optical_classes"][info["target_index"]],
-        "seed": int(seed),
-        "scene_seed": int(info["scene_seed"]),
-        "perceived": _perceived(perception, info),
-        "planned_for": (perception.last_target.model if policy == "perception"
-                        and perception.last_target is not None else None),
-        "reason": ("succeeded" if info["is_success"] else
-                   (grasp["reason"] if grasp else getattr(plan, "reason", "failed"))),
-        "detail": grasp["detail"] if grasp else getattr(plan, "detail", ""),
-        "duration": round(float(grasp["duration"]), 3) if grasp else 0.0,
-        "lift_height_m": round(float(info["lift_height"]), 4),
-        "grasp_pose_action": None if action is None else np.round(action.astype(float), 5).tolist(),
-        "base_motion": bool(base_motion),
-        "drives": drives,
-        "arm": grasp["arm"] if grasp else None,
-        "frames": len(video),
-        "video": "demo.mp4",
-        "gif": "demo.gif",
-        "wall_seconds": round(time.perf_counter() - start, 2),
-    }
+    summary = _summary(policy, seed, info, grasp, perception, action, base_motion, drives,
+                       len(video), time.perf_counter() - start)
     video = np.stack(video)
     out.mkdir(parents=True, exist_ok=True)
     iio.imwrite(out / "demo.mp4", video, fps=FPS, codec="libx264", macro_block_size=2)

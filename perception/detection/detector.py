@@ -91,7 +91,7 @@ def _hole_candidate(hole: DepthHole, **scores: float) -> Candidate:
     return make_candidate(hole.mask, scores)
 
 
-def _window_local_highlight(grey: np.ndarray, mask: np.ndarray, readings: np.ndarray,
+def window_local_highlight(grey: np.ndarray, mask: np.ndarray, readings: np.ndarray,
                             config: DetectionConfig) -> float:
     """local_highlight(grey, mask, config) against the ring's pixels that have a depth
     reading (the table, not a dark neighbour without depth that would make any table pixel
@@ -104,7 +104,7 @@ def _window_local_highlight(grey: np.ndarray, mask: np.ndarray, readings: np.nda
                            read if np.count_nonzero(read) >= 20 else ring_c)
 
 
-def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cut: np.ndarray,
+def window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cut: np.ndarray,
                    config: DetectionConfig) -> tuple[dict[str, float], np.ndarray, slice, slice]:
     """transparency_scores of `cut` computed inside the window that holds its ring (the
     same values as on the full frame: every crop the scores take, the cut's box grown by
@@ -124,6 +124,8 @@ def _window_scores(grey: np.ndarray, hsv: np.ndarray, highlights: np.ndarray, cu
 
 def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: DetectionConfig,
                    models: tuple[PoseModel, ...], timings: dict[str, float]) -> Detection:
+    """The thesis method, stage by stage (each timed): depth holes, the table, hole
+    splitting, highlights, GrabCut, the transparency score, and with models the fit."""
     clock = time.perf_counter()
     holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
     timings["candidates"] = time.perf_counter() - clock
@@ -139,23 +141,9 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
 
     clock = time.perf_counter()
     grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
-    readings = ~invalid_depth_mask(depth)
     highlights, threshold = highlight_mask(grey, config)
-    rejected: list[tuple[Candidate, str]] = []
-    lit: list[DepthHole] = []
-    unlit: list[DepthHole] = []  # with models: no highlight, but shaped like a known glass
-    for hole in holes:
-        if (holds_highlight(highlights, hole.mask, config)
-                or _window_local_highlight(grey, hole.mask, readings, config)):
-            lit.append(hole)
-        elif models and _unlit_glass(hole, grey, depth, K, plane, models, config):
-            unlit.append(hole)
-        else:
-            rejected.append((_hole_candidate(hole, highlight=0.0,
-                                             highlight_threshold=float(threshold)),
-                             "no highlight"))
-    n_lit = len(lit)
-    lit += unlit
+    lit, n_lit, rejected = _by_highlight(holes, grey, depth, K, plane, models, highlights,
+                                         threshold, config)
     timings["highlights"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
@@ -167,14 +155,60 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     timings["grabcut"] = time.perf_counter() - clock
 
     clock = time.perf_counter()
+    accepted, unseen = _classified(cuts, lit, n_lit, rgb, grey, depth, K, plane, highlights,
+                                   threshold, config, rejected)
+    if config.join_touching:
+        accepted = _joined_when_touching(accepted)
+    timings["classification"] = time.perf_counter() - clock
+
+    if models and plane is not None:
+        clock = time.perf_counter()
+        accepted, rejected = _explained_by_models(accepted, unseen, rejected, plane, K, models,
+                                                  config)
+        timings["models"] = time.perf_counter() - clock
+    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings,
+                     table=plane)
+
+
+def _by_highlight(holes: list[DepthHole], grey: np.ndarray, depth: np.ndarray, K: np.ndarray,
+                  plane: TablePlane | None, models: tuple[PoseModel, ...],
+                  highlights: np.ndarray, threshold: float, config: DetectionConfig
+                  ) -> tuple[list[DepthHole], int, list[tuple[Candidate, str]]]:
+    """The holes that go on to GrabCut — those holding a highlight first (their count is
+    returned), then with models those without one but shaped like a known glass — and the
+    rejected rest."""
+    readings = ~invalid_depth_mask(depth)
+    rejected: list[tuple[Candidate, str]] = []
+    lit: list[DepthHole] = []
+    unlit: list[DepthHole] = []  # with models: no highlight, but shaped like a known glass
+    for hole in holes:
+        if (holds_highlight(highlights, hole.mask, config)
+                or window_local_highlight(grey, hole.mask, readings, config)):
+            lit.append(hole)
+        elif models and _unlit_glass(hole, grey, depth, K, plane, models, config):
+            unlit.append(hole)
+        else:
+            rejected.append((_hole_candidate(hole, highlight=0.0,
+                                             highlight_threshold=float(threshold)),
+                             "no highlight"))
+    return lit + unlit, len(lit), rejected
+
+
+def _classified(cuts: list[np.ndarray], holes: list[DepthHole], n_lit: int, rgb: np.ndarray,
+                grey: np.ndarray, depth: np.ndarray, K: np.ndarray, plane: TablePlane | None,
+                highlights: np.ndarray, threshold: float, config: DetectionConfig,
+                rejected: list[tuple[Candidate, str]]
+                ) -> tuple[list[Candidate], list[Candidate]]:
+    """The GrabCut regions that score as glass, and those that passed all but the
+    see-through test for want of readings inside; the rest go to `rejected` with a reason."""
     hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
     accepted: list[Candidate] = []
     unseen: list[Candidate] = []  # passed all but the see-through test, for want of readings
     for index, cut in enumerate(cuts):
         if not cut.any():  # GrabCut may shrink a hole to nothing (the thesis's own seeding)
-            rejected.append((_hole_candidate(lit[index]), "empty after GrabCut"))
+            rejected.append((_hole_candidate(holes[index]), "empty after GrabCut"))
             continue
-        scores, ring_c, rows, cols = _window_scores(grey, hsv, highlights, cut, config)
+        scores, ring_c, rows, cols = window_scores(grey, hsv, highlights, cut, config)
         scores["highlight_threshold"] = float(threshold)
         reason = None
         score = scores["transparency"]
@@ -207,49 +241,49 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
                     and count < config.min_see_through_readings
                     and dark <= config.max_darkening and _stands_on(plane, cut, K)):
                 unseen.append(candidate)  # no reading inside: no evidence either way
-    if config.join_touching:
-        accepted = _joined_when_touching(accepted)
-    timings["classification"] = time.perf_counter() - clock
+    return accepted, unseen
 
-    if models and plane is not None:
-        clock = time.perf_counter()
-        fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, config) for c in accepted]
-        if config.join_parts:
-            accepted, fits, joined = _joined_parts(accepted, fits, plane, K, models, config,
-                                                   unseen if config.join_unseen else ())
-            unseen = [c for c in unseen if not any(c is j for j in joined)]
+
+def _explained_by_models(accepted: list[Candidate], unseen: list[Candidate],
+                         rejected: list[tuple[Candidate, str]], plane: TablePlane,
+                         K: np.ndarray, models: tuple[PoseModel, ...], config: DetectionConfig
+                         ) -> tuple[list[Candidate], list[tuple[Candidate, str]]]:
+    """The accepted silhouettes explained by the known glass objects: joined where parts of
+    one, split where several overlap, rejected where none fits; unseen ones a model fits
+    taken in."""
+    fits = [explain_silhouette(c.mask, c.bbox, plane, K, models, config) for c in accepted]
+    if config.join_parts:
+        accepted, fits, joined = joined_parts(accepted, fits, plane, K, models, config,
+                                              unseen if config.join_unseen else ())
+        unseen = [c for c in unseen if not any(c is j for j in joined)]
+    else:
+        joined = []
+    for candidate in unseen:  # no reading inside, but a known glass object's shape
+        fit = explain_silhouette(candidate.mask, candidate.bbox, plane, K, models, config)
+        if fit.iou >= config.unseen_min_fit and len(fit.pieces) == 1:
+            accepted.append(make_candidate(candidate.mask, dict(candidate.scores, unseen=1.0)))
+            fits.append(fit)
+            joined.append(candidate)
+    rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
+    explained: list[Candidate] = []
+    for candidate, fit in zip(accepted, fits):
+        scores = dict(candidate.scores, model_fit=fit.iou)
+        needed = (config.unlit_min_fit if candidate.scores.get("unlit")
+                  else config.overlap_min_fit)
+        if fit.iou < needed:
+            rejected.append((make_candidate(candidate.mask, scores),
+                             f"no glass model fits (IoU {fit.iou:.2f})"))
+        elif len(fit.pieces) == 1:
+            explained.append(make_candidate(candidate.mask, scores,
+                                            fit.placements[0] if fit.placements else None))
         else:
-            joined = []
-        for candidate in unseen:  # no reading inside, but a known glass object's shape
-            fit = explain_silhouette(candidate.mask, candidate.bbox, plane, K, models, config)
-            if fit.iou >= config.unseen_min_fit and len(fit.pieces) == 1:
-                accepted.append(make_candidate(candidate.mask, dict(candidate.scores,
-                                                                    unseen=1.0)))
-                fits.append(fit)
-                joined.append(candidate)
-        rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
-        explained: list[Candidate] = []
-        for candidate, fit in zip(accepted, fits):
-            scores = dict(candidate.scores, model_fit=fit.iou)
-            needed = (config.unlit_min_fit if candidate.scores.get("unlit")
-                      else config.overlap_min_fit)
-            if fit.iou < needed:
-                rejected.append((make_candidate(candidate.mask, scores),
-                                 f"no glass model fits (IoU {fit.iou:.2f})"))
-            elif len(fit.pieces) == 1:
-                explained.append(make_candidate(candidate.mask, scores,
-                                                fit.placements[0] if fit.placements else None))
-            else:
-                pieces = dict(scores, overlap_pieces=float(len(fit.pieces)))
-                explained += [make_candidate(piece, pieces, placement)
-                              for piece, placement in zip(fit.pieces, fit.placements)]
-        accepted = explained
-        timings["models"] = time.perf_counter() - clock
-    return Detection(candidates=tuple(accepted), rejected=tuple(rejected), timings=timings,
-                     table=plane)
+            pieces = dict(scores, overlap_pieces=float(len(fit.pieces)))
+            explained += [make_candidate(piece, pieces, placement)
+                          for piece, placement in zip(fit.pieces, fit.placements)]
+    return explained, rejected
 
 
-def _joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K: np.ndarray,
+def joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K: np.ndarray,
                   models: tuple[PoseModel, ...], config: DetectionConfig,
                   unseen: Sequence[Candidate] = ()
                   ) -> tuple[list[Candidate], list, list[Candidate]]:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
-from functools import partial
 from typing import NamedTuple
 from pathlib import Path
 
@@ -24,7 +23,8 @@ from perception import PoseModel
 from perception.detection import Detection, DetectionConfig, detect
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
-from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
+from transgrasp.experiments.results_log import run_experiment
+from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
@@ -71,24 +71,18 @@ def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
 
 
 @dataclass(frozen=True)
-class DetectionEvalConfig:
+class DetectionEvalConfig(RunConfig):
     """What the experiment runs on."""
 
-    scenes: int = 60
     seed_start: int = 1000
     methods: tuple[str, ...] = tuple(EVAL_METHODS)
-    width: int = 640
-    height: int = 480
     iou_threshold: float = 0.5
     min_visible_px: int = 200  # at 640×480; glass objects smaller than this are not counted
     dark_distractors: int = 2
     shiny_distractors: int = 2
 
     def __post_init__(self) -> None:
-        if self.scenes < 1:
-            raise ValueError(f"scenes must be at least 1, got {self.scenes}")
-        if self.seed_start < 0:
-            raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
+        super().__post_init__()
         unknown = set(self.methods) - set(EVAL_METHODS)
         if unknown or not self.methods:
             raise ValueError(f"methods must be among {tuple(EVAL_METHODS)}, got {self.methods}")
@@ -100,8 +94,7 @@ class DetectionEvalConfig:
         """The results' file name without its suffix, naming each setting the command line
         sets where it is not the default: a run resumes only its own log."""
         methods = "" if self.methods == tuple(EVAL_METHODS) else "_" + "_".join(self.methods)
-        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
-        return f"detection_seeds_{self.seed_start}{methods}{size}"
+        return f"detection{self.stem_suffix}{methods}"
 
 
 @dataclass
@@ -184,6 +177,17 @@ def eval_frame(seed: int, config: DetectionEvalConfig) -> tuple[KinectFrame, tup
         return kinect.capture(data, np.random.default_rng(seed)), band
 
 
+def glass_in_view(frame: KinectFrame, config: DetectionEvalConfig) -> list[int]:
+    """Indices of the glass objects that show at least `min_visible_px` pixels (at 640×480;
+    scaled to the frame's size): the ones a method is scored on."""
+    truth = frame.ground_truth
+    pixels = np.bincount(truth.object_ids[truth.object_ids >= 0].ravel(),
+                         minlength=len(truth.objects))
+    min_px = config.min_visible_px * frame.width * frame.height / (640 * 480)
+    return [i for i, o in enumerate(truth.objects)
+            if o.optical_class == "glass" and pixels[i] >= min_px]
+
+
 def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
     """One scene: its frame, every method's candidates, and the counts behind the metrics.
 
@@ -194,11 +198,7 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
     except SceneError as exc:
         return {"seed": seed, "skipped": str(exc), "methods": {m: {} for m in config.methods}}
     truth = frame.ground_truth
-    pixels = np.bincount(truth.object_ids[truth.object_ids >= 0].ravel(),
-                         minlength=len(truth.objects))
-    min_px = config.min_visible_px * config.width * config.height / (640 * 480)
-    glass = [i for i, o in enumerate(truth.objects)
-             if o.optical_class == "glass" and pixels[i] >= min_px]
+    glass = glass_in_view(frame, config)
     opaque = [i for i, o in enumerate(truth.objects) if o.optical_class != "glass"]
     record = {"seed": seed, "distance_range": list(band),
               "objects": [o.name for o in truth.objects],
@@ -293,12 +293,8 @@ def run_detection_eval(config: DetectionEvalConfig, out: Path,
                        workers: Workers = Workers(), restart: bool = False) -> dict:
     """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), `out` with .md and
     the plot by distance (`out` with .png) beside it."""
-    seeds = range(config.seed_start, config.seed_start + config.scenes)
-    run = run_resumable(out, seeds, partial(evaluate_scene, config=config), run_settings(config),
-                        partial(is_whole, config=config), progress=progress, workers=workers,
-                        restart=restart)
-    summary = {**summarise(run.records, config), "code": run.codes}
-    write_results(out, summary, markdown_table(summary))
+    summary, _ = run_experiment(config, out, evaluate_scene, is_whole, summarise,
+                                markdown_table, progress, workers, restart)
     if summary["scenes"]:
         detection_plot(summary, Path(out).with_suffix(".png"))
     return summary

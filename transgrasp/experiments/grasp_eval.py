@@ -18,7 +18,6 @@ import time
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from functools import partial
 from pathlib import Path
 
 import gymnasium as gym
@@ -26,7 +25,8 @@ import numpy as np
 
 from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
 from transgrasp_env.control import PlanFailure
-from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
+from transgrasp.experiments.results_log import run_experiment
+from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
@@ -43,23 +43,17 @@ ARMS = ("right", "left", "auto")
 
 
 @dataclass(frozen=True)
-class GraspEvalConfig:
+class GraspEvalConfig(RunConfig):
     """`scenes` placements, cycled over the three targets and then the three bands (so
     any 9 consecutive ones hold one of each), episode seeds from `seed_start`."""
 
     scenes: int = 540
-    seed_start: int = 0
     poses: str = "perceived"
-    width: int = 640
-    height: int = 480
     base_motion: bool = False  # the thesis's fixed base, or drive round the table
     arm: str = "right"  # "right", "left", or "auto" (whichever reaches)
 
     def __post_init__(self) -> None:
-        if self.scenes < 1:
-            raise ValueError(f"scenes must be at least 1, got {self.scenes}")
-        if self.seed_start < 0:
-            raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
+        super().__post_init__()
         if self.poses not in POSES:
             raise ValueError(f"poses must be one of {POSES}, got {self.poses!r}")
         if self.arm not in ARMS:
@@ -70,9 +64,8 @@ class GraspEvalConfig:
         """The results' file name without its suffix: one per setting that changes results,
         so that a run resumes only its own log."""
         arm = {"right": "", "left": "_left_arm", "auto": "_either_arm"}[self.arm]
-        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
-        return (f"grasp_{self.poses}{arm}{'_base_motion' if self.base_motion else ''}"
-                f"_seeds_{self.seed_start}{size}")
+        moving = "_base_motion" if self.base_motion else ""
+        return f"grasp_{self.poses}{arm}{moving}{self.stem_suffix}"
 
     @property
     def setting(self) -> str:
@@ -135,8 +128,8 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     drives, contacts = 0, 0
     owners: dict[int, bool] = {}  # whether each object perceived this episode is the target
     for _ in range(MAX_ACTIONS):
-        action, cause, chosen_right = _act(policy, observation, info, index, truth, record,
-                                           owners)
+        action, cause, chosen_right = choose_action(policy, observation, info, index, truth,
+                                                    record, owners)
         if action is None:
             break
         observation, reward, terminated, truncated, info = env.step(action)
@@ -164,8 +157,9 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     return record
 
 
-def _act(policy, observation: dict, info: dict, index: int, truth: np.ndarray, record: dict,
-         owners: dict[int, bool]) -> tuple[np.ndarray | None, str | None, bool]:
+def choose_action(policy, observation: dict, info: dict, index: int, truth: np.ndarray,
+                  record: dict, owners: dict[int, bool]
+                  ) -> tuple[np.ndarray | None, str | None, bool]:
     """The policy's action on this view, or None with the cause; whether the object it aims
     at is the target (`owners`: that, for every object perceived in the episode so far — the
     policy may aim at one an earlier view saw). Notes what perception saw (the last view's)
@@ -290,16 +284,12 @@ def run_grasp_eval(config: GraspEvalConfig, out: Path,
     """Runs (or resumes) the experiment on `workers`; writes `out` (JSON), its markdown
     table, and the chart `grasp_by_distance.png` beside it with every poses run found there."""
     out = Path(out)
-    seeds = range(config.seed_start, config.seed_start + config.scenes)
     try:
-        run = run_resumable(out, seeds, partial(evaluate_scene, config=config),
-                            run_settings(config), partial(is_whole, config=config),
-                            progress=progress, workers=workers, restart=restart)
+        summary, _ = run_experiment(config, out, evaluate_scene, is_whole, summarise,
+                                    markdown_table, progress, workers, restart)
     finally:
         while _ENVS:
             _ENVS.popitem()[1].close()
-    summary = {**summarise(run.records, config), "code": run.codes}
-    write_results(out, summary, markdown_table(summary))
     found = {}
     for path in out.parent.glob("*.json"):
         try:

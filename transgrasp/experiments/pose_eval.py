@@ -14,7 +14,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +21,9 @@ import numpy as np
 from perception import detect, estimate_poses
 from perception.pose import METHODS as POSE_METHODS
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
-                                                   match_to_glass)
-from transgrasp.experiments.results_log import run_resumable, run_settings, write_results
+                                                   glass_in_view, match_to_glass)
+from transgrasp.experiments.results_log import run_experiment
+from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
 from transgrasp_env.errors import SceneError
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models
@@ -36,21 +36,15 @@ LYSENKOV_CM = 0.02  # m: a pose is right within this translation error
 
 
 @dataclass(frozen=True)
-class PoseEvalConfig:
+class PoseEvalConfig(RunConfig):
     """What the experiment runs on."""
 
-    scenes: int = 60
     seed_start: int = 1000
     objects: str = "all-glass"  # the models recognition chooses among: "thesis" or "all-glass"
     methods: tuple[str, ...] = POSE_METHODS
-    width: int = 640
-    height: int = 480
 
     def __post_init__(self) -> None:
-        if self.scenes < 1:
-            raise ValueError(f"scenes must be at least 1, got {self.scenes}")
-        if self.seed_start < 0:
-            raise ValueError(f"seed_start must be non-negative, got {self.seed_start}")
+        super().__post_init__()
         if self.objects not in MODEL_SETS:
             raise ValueError(f"objects must be one of {tuple(MODEL_SETS)}, got {self.objects!r}")
         if not self.methods or set(self.methods) - set(POSE_METHODS):
@@ -61,8 +55,7 @@ class PoseEvalConfig:
         """The results' file name without its suffix (as `DetectionEvalConfig`'s)."""
         methods = "" if self.methods == POSE_METHODS else "_" + "_".join(self.methods)
         objects = "" if self.objects == "all-glass" else f"_{self.objects}_models"
-        size = "" if (self.width, self.height) == (640, 480) else f"_{self.width}x{self.height}"
-        return f"pose_seeds_{self.seed_start}{objects}{methods}{size}"
+        return f"pose{self.stem_suffix}{objects}{methods}"
 
     def detection_config(self) -> DetectionEvalConfig:
         return DetectionEvalConfig(scenes=self.scenes, seed_start=self.seed_start,
@@ -84,11 +77,7 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
         return {"seed": seed, "skipped": str(exc), "objects": [], "detection": {}}
     models = glass_pose_models(MODEL_SETS[config.objects])
     truth = frame.ground_truth
-    pixels = np.bincount(truth.object_ids[truth.object_ids >= 0].ravel(),
-                         minlength=len(truth.objects))
-    min_px = detection_config.min_visible_px * config.width * config.height / (640 * 480)
-    glass = [i for i, o in enumerate(truth.objects)
-             if o.optical_class == "glass" and pixels[i] >= min_px]
+    glass = glass_in_view(frame, detection_config)
     start = time.perf_counter()
     detection = detect(frame.rgb, frame.depth, frame.K, models=models)
     detect_seconds = time.perf_counter() - start
@@ -253,11 +242,7 @@ def run_pose_eval(config: PoseEvalConfig, out: Path,
                   workers: Workers = Workers(), restart: bool = False) -> dict:
     """Runs (or resumes) the experiment; writes `out` (JSON), a markdown table and the error
     CDF (`.cdf.png`) beside it."""
-    seeds = range(config.seed_start, config.seed_start + config.scenes)
-    run = run_resumable(out, seeds, partial(evaluate_scene, config=config), run_settings(config),
-                        partial(is_whole, config=config), progress=progress, workers=workers,
-                        restart=restart)
-    summary = {**summarise(run.records, config), "code": run.codes}
-    write_results(out, summary, markdown_table(summary))
-    error_cdf_plot(run.records, config.methods, Path(out).with_suffix(".cdf.png"))
+    summary, records = run_experiment(config, out, evaluate_scene, is_whole, summarise,
+                                      markdown_table, progress, workers, restart)
+    error_cdf_plot(records, config.methods, Path(out).with_suffix(".cdf.png"))
     return summary

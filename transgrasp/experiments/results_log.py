@@ -13,6 +13,7 @@ import json
 import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
 
 from transgrasp.experiments.workers import Workers, map_seeds
@@ -194,6 +195,24 @@ def run_resumable(out: Path, seeds: Iterable[int], evaluate: Callable[[int], dic
         raise LostScenes(f"{len(lost)} scenes were lost to a worker that died ({lost[:5]}…); "
                          "what finished is in the log: rerun to redo the rest")
     return LoggedRun([done[seed] for seed in seeds], contents.codes)
+
+
+def run_experiment(config, out: Path, evaluate: Callable, is_whole: Callable,
+                   summarise: Callable, markdown: Callable[[dict], str],
+                   progress: Callable[[int], object] | None = None,
+                   workers: Workers = Workers(), restart: bool = False
+                   ) -> tuple[dict, list[dict]]:
+    """An experiment's run: `evaluate(seed, config=config)` on the config's seeds, resumed
+    from the log at `out` under the config's settings (records `is_whole(record,
+    config=config)` kept); its summary (with the code versions) written to `out` as JSON and
+    `markdown(summary)` beside it. Returns the summary and the records."""
+    seeds = range(config.seed_start, config.seed_start + config.scenes)
+    run = run_resumable(out, seeds, partial(evaluate, config=config), run_settings(config),
+                        partial(is_whole, config=config), progress=progress, workers=workers,
+                        restart=restart)
+    summary = {**summarise(run.records, config), "code": run.codes}
+    write_results(out, summary, markdown(summary))
+    return summary, run.records
 
 
 def _whole(record: dict, is_complete: Callable[[dict], bool]) -> bool:

@@ -43,6 +43,11 @@ class Stand:
         return base_pose(self.x, self.y, self.yaw)
 
 
+def base_front(world_from_base: np.ndarray) -> float:
+    """World x of the front face of a base whose pose is `world_from_base` (facing +x)."""
+    return float(world_from_base[0, 3] + BASE_HALF_WIDTH / world_from_base[0, 0])
+
+
 def base_pose(x: float, y: float, yaw: float) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     pose = np.eye(4)

@@ -21,48 +21,11 @@ import numpy as np
 
 from transgrasp_env.control.arm_model import Obstacle
 from transgrasp_env.control.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, ArmIK
+from transgrasp_env.control.planner_config import PLANNER
 from transgrasp_env.objects import Grasp, Profile
 from transgrasp_env.poses import interpolate_poses, pose_error
 from transgrasp_env.scene import PlacedObject, Table
 from transgrasp_env.scene.table import NEAREST_FRONT
-
-PRE_GRASP_BACKOFF = 0.10  # m back along the approach
-LIFT_HEIGHT = 0.15  # m
-LOW_LIFT_HEIGHT = 0.12  # m: where the arm does not get that high (success: 0.10 m)
-CORRIDOR_LENGTH = 0.45  # m from the fingertips back past the wrist to the forearm
-FINGERTIP_REACH = 0.03  # m the fingertips reach beyond the grasp point
-FINGER_WIDTH = 0.04  # m from a pad's inner face to the outside of its fingertip, plus margin
-ARM_CLEARANCE_BELOW = 0.04  # m: objects this far below the grasp height pass under the arm
-YAW_OFFSETS = np.radians([0, 15, -15, 30, -30, 45, -45, 60, -60, 75, -75, 90, -90])
-PITCHES = np.radians([0, 20, 40, 60, 80])  # approach tilted down: keeps the forearm off the table
-
-
-SAFE_ABOVE_OBJECTS = 0.08  # m: the arm comes in this far above the tallest object ...
-ABOVE_STEP = 0.05  # m: ... or, out of reach there, this much lower at a time
-TRANSIT_ABOVE_TABLE = 0.25  # m: for a commanded grasp, which knows nothing of the objects,
-# the tallest is taken this tall (the library's tallest glass, the graduated cylinder)
-TRANSIT_SPEED = 0.12  # m/s of the tool frame between waypoints
-APPROACH_SPEED = 0.04  # m/s into the grasp and up with the object: the arm lags its command,
-# and the slower it goes the less it cuts the corner (a pad can clip a thin test tube)
-SETTLE_STEPS = 60  # extra IK steps allowed at a path's end to converge onto its last pose
-CLEARANCE_SLACK = 0.8  # a planned motion may use up to this share of each clearance, no more
-APPROACH_DEVIATION = 0.004  # m the tool may stray from the straight line into the grasp: the
-# IK, held off the table by its clearance limits, can slide sideways and settle in at the end
-DESCENT_DEVIATION = 0.01  # m, from the way down onto the pre-grasp, which ends by the glass
-TRANSIT_DIP = 0.06  # m the tool may sag below the straight line of its way over (the line
-# comes in SAFE_ABOVE_OBJECTS over the tallest glass: 2 cm over it) ...
-NEAR_THE_GLASS = 0.12  # m ... where it passes this close to the glass's axis
-OVER_CLEARANCE = 0.03  # m the arm and the gripper keep from every other object on the way
-# over: the arm lags its command there by centimetres, and a path that skims a glass's rim by
-# the gripper's tight clearance (kept for the way in beside the neighbours) knocks it over
-
-
-# the PR2 palm's collision mesh, bounds in the tool frame (x forward along the approach):
-# it must not come down on the target (a steep approach of a short glass puts it on the rim)
-PALM_BOX = ((-0.151, -0.055), (-0.05, 0.05), (-0.024, 0.024))  # m
-TARGET_CLEARANCE = 0.005  # m the palm keeps from the target itself
-HEIGHT_TOLERANCE = 0.0005  # m: a fitted table plane's height is known to a fraction of a mm
-
 
 Transit = tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]  # (way over, way down)
 
@@ -121,20 +84,21 @@ def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
     tilted down by `pitch`: a rectangle as wide as the open fingers, from the fingertips
     back along the approach, that an object's circle must not cut. The strip rises with the
     approach, so it passes over an object wherever its underside is more than
-    `ARM_CLEARANCE_BELOW` above the object's top."""
+    `PLANNER.arm_clearance_below` above the object's top."""
     approach = np.array([np.cos(yaw), np.sin(yaw)])
     across = np.array([-approach[1], approach[0]])
-    tips = grasp_point[:2] + approach * FINGERTIP_REACH * np.cos(pitch)
-    half_width = opening / 2 + FINGER_WIDTH
+    tips = grasp_point[:2] + approach * PLANNER.fingertip_reach * np.cos(pitch)
+    half_width = opening / 2 + PLANNER.finger_width
     rise = np.sin(pitch)
     conflicts = []
     for i, other in enumerate(others):
-        headroom = other.top - (grasp_point[2] - ARM_CLEARANCE_BELOW)
+        headroom = other.top - (grasp_point[2] - PLANNER.arm_clearance_below)
         if headroom < 0:
             continue  # the whole strip passes over it
-        length = CORRIDOR_LENGTH + FINGERTIP_REACH  # along the approach, from the fingertips
+        # along the approach, from the fingertips
+        length = PLANNER.corridor_length + PLANNER.fingertip_reach
         if rise > 0:  # the strip is low enough to touch it only this far back
-            length = min(length, FINGERTIP_REACH + headroom / rise)
+            length = min(length, PLANNER.fingertip_reach + headroom / rise)
         offset = np.array([other.x, other.y]) - tips
         behind = -(offset @ approach)  # horizontal distance back from the fingertips
         outside_along = max(0.0, -behind, behind - length * np.cos(pitch))
@@ -145,17 +109,18 @@ def corridor_conflicts(grasp_point: np.ndarray, yaw: float, opening: float,
 
 
 def palm_clear(grasp_pose: np.ndarray, foot: np.ndarray, profile: Profile) -> bool:
-    """Whether the palm, with the tool at `grasp_pose`, stays `TARGET_CLEARANCE` outside the
+    """Whether the palm, with the tool at `grasp_pose`, stays `PLANNER.target_clearance` outside the
     upright target standing at `foot` (world) with `profile` (the fingers straddle the glass;
     the palm must not touch it)."""
-    local = np.stack(np.meshgrid(*(np.linspace(low, high, 5) for low, high in PALM_BOX),
+    local = np.stack(np.meshgrid(*(np.linspace(low, high, 5) for low, high in PLANNER.palm_box),
                                  indexing="ij"), -1).reshape(-1, 3)
     points = local @ grasp_pose[:3, :3].T + grasp_pose[:3, 3]
     rz = profile.array()
     height = points[:, 2] - foot[2]
     radius = np.interp(height, rz[:, 1], rz[:, 0])
     inside = ((np.hypot(points[:, 0] - foot[0], points[:, 1] - foot[1])
-               < radius + TARGET_CLEARANCE) & (height < profile.height + TARGET_CLEARANCE))
+               < radius + PLANNER.target_clearance)
+              & (height < profile.height + PLANNER.target_clearance))
     return not inside.any()
 
 
@@ -175,7 +140,7 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
                     np.linalg.norm(ik.tool_pose(q)[:3, 3] - pose[:3, 3]) > deviation:
                 return None
             trajectory.append(q)
-    for _ in range(SETTLE_STEPS):
+    for _ in range(PLANNER.settle_steps):
         position, orientation = pose_error(ik.tool_pose(q), poses[-1])
         if position <= POSITION_TOLERANCE and orientation <= ORIENTATION_TOLERANCE:
             return tuple(trajectory) if not keep_clear or keeps_clear(ik, trajectory) else None
@@ -186,18 +151,18 @@ def track_path(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray], speed: f
 
 def motion_clear(ik: ArmIK, plan: GraspPlan) -> bool:
     """Whether `plan`'s motion keeps the clearances of `ik` (its obstacles, its table) —
-    and, on the way over, `OVER_CLEARANCE` from every obstacle."""
+    and, on the way over, `PLANNER.over_clearance` from every obstacle."""
     over = plan.transit[:len(plan.transit) - plan.descent]
     return (all(keeps_clear(ik, list(path)) for path in (plan.transit, plan.approach,
                                                          plan.lift_path))
-            and all(ik.obstacle_gap(q) >= OVER_CLEARANCE for q in over[::2] + over[-1:]))
+            and all(ik.obstacle_gap(q) >= PLANNER.over_clearance for q in over[::2] + over[-1:]))
 
 
 def keeps_clear(ik: ArmIK, trajectory: list[np.ndarray]) -> bool:
     """Whether every other configuration (and the last) keeps at least half of each of the
     IK's clearances."""
     checked = trajectory[::2] + trajectory[-1:]
-    return all(ik.clearance_used(q) <= CLEARANCE_SLACK for q in checked)
+    return all(ik.clearance_used(q) <= PLANNER.clearance_slack for q in checked)
 
 
 def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
@@ -205,8 +170,8 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
                    ) -> GraspPlan | None:
     """Above → pre-grasp → grasp → lift for one tool pose, or None if the IK misses any.
 
-    The arm comes in `SAFE_ABOVE_OBJECTS` over `tallest`, or, where it cannot go on from
-    that high over the pre-grasp to the grasp, lower (in `ABOVE_STEP` steps): first at the
+    The arm comes in `PLANNER.safe_above_objects` over `tallest`, or, where it cannot go on from
+    that high over the pre-grasp to the grasp, lower (in `PLANNER.above_step` steps): first at the
     highest whose waypoints the IK reaches each from the last one's solution, then, where
     that path is not walked through, at each height from the top — the path is what
     counts, and solving waypoint after waypoint is only the quick test (a centimetre of
@@ -216,15 +181,15 @@ def plan_waypoints(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
     arm alone falls short. A planner keeps every path clear (`keep_clear`); an executor of
     a commanded grasp only tracks it (what it touches, it touches)."""
     pre_grasp = grasp_pose.copy()
-    pre_grasp[:3, 3] -= PRE_GRASP_BACKOFF * grasp_pose[:3, 0]
+    pre_grasp[:3, 3] -= PLANNER.pre_grasp_backoff * grasp_pose[:3, 0]
     lift = grasp_pose.copy()
-    lift[2, 3] += LIFT_HEIGHT
+    lift[2, 3] += PLANNER.lift_height
     reached = ik.solve(q_start, grasp_pose, True)
     if not reached.reached:
         return None  # the grasp itself is out of reach: no way in will help
-    highest = max(pre_grasp[2, 3], tallest + SAFE_ABOVE_OBJECTS)
+    highest = max(pre_grasp[2, 3], tallest + PLANNER.safe_above_objects)
     aboves = []
-    for height in np.arange(highest, pre_grasp[2, 3] - 1e-9, -ABOVE_STEP):
+    for height in np.arange(highest, pre_grasp[2, 3] - 1e-9, -PLANNER.above_step):
         above = pre_grasp.copy()
         above[2, 3] = height
         aboves.append(above)
@@ -248,30 +213,32 @@ def _transit(ik: ArmIK, q_start: np.ndarray, above: np.ndarray, pre_grasp: np.nd
              keep_clear: bool) -> Transit | None:
     """Over to above the pre-grasp, settling there, then down onto it, on the line: the way
     down ends beside the glass, and a corner cut there sweeps the fingers over its top."""
-    over = track_path(ik, q_start, [ik.tool_pose(q_start), above], TRANSIT_SPEED, True,
+    over = track_path(ik, q_start, [ik.tool_pose(q_start), above], PLANNER.transit_speed, True,
                       keep_clear)
-    if over is None or _dips(ik, q_start, over, above):
+    if over is None or dips_near_glass(ik, q_start, over, above):
         return None
-    down = track_path(ik, over[-1], [above, pre_grasp], TRANSIT_SPEED, True, keep_clear,
-                      DESCENT_DEVIATION)
+    down = track_path(ik, over[-1], [above, pre_grasp], PLANNER.transit_speed, True, keep_clear,
+                      PLANNER.descent_deviation)
     return None if down is None else (over, down)
 
 
-def _dips(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: np.ndarray
+def dips_near_glass(ik: ArmIK, q_start: np.ndarray, path: tuple[np.ndarray, ...], above: np.ndarray
           ) -> bool:
-    """Whether the tool, on its way over from `q_start` to `above` (at `TRANSIT_SPEED`,
-    then settling), drops more than `TRANSIT_DIP` below the straight line between them
-    within `NEAR_THE_GLASS` of the glass (its axis is the grasp point, `PRE_GRASP_BACKOFF`
+    """Whether the tool, on its way over from `q_start` to `above` (at `PLANNER.transit_speed`,
+    then settling), drops more than `PLANNER.transit_dip` below the straight line between them
+    within `PLANNER.near_the_glass` of the glass (its axis is the grasp point,
+    `PLANNER.pre_grasp_backoff`
     beyond `above` along the approach): the IK's way over can sag far off the line, and
     there it passes through the glass it goes for. Elsewhere a sag is the arm's business."""
     start = ik.tool_pose(q_start)[:3, 3]
-    steps = max(1, int(np.ceil(np.linalg.norm(above[:3, 3] - start) / (TRANSIT_SPEED * ik.dt))))
+    steps = max(1, int(np.ceil(np.linalg.norm(above[:3, 3] - start)
+                               / (PLANNER.transit_speed * ik.dt))))
     share = np.minimum(np.arange(1, len(path) + 1) / steps, 1.0)
     tool = np.array([ik.tool_pose(q)[:3, 3] for q in path])
-    glass = above[:2, 3] + PRE_GRASP_BACKOFF * above[:2, 0]
-    near = np.hypot(*(tool[:, :2] - glass).T) < NEAR_THE_GLASS
+    glass = above[:2, 3] + PLANNER.pre_grasp_backoff * above[:2, 0]
+    near = np.hypot(*(tool[:, :2] - glass).T) < PLANNER.near_the_glass
     line = start[2] + (above[2, 3] - start[2]) * share
-    return bool(np.any(near & (tool[:, 2] < line - TRANSIT_DIP)))
+    return bool(np.any(near & (tool[:, 2] < line - PLANNER.transit_dip)))
 
 
 def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
@@ -279,18 +246,18 @@ def _transit_to_posture(ik: ArmIK, q_start: np.ndarray, q_grasp: np.ndarray,
     """A transit that ends in the posture the grasp is reached in: straight in joint space
     to above the pre-grasp as solved from the grasp's solution, then down to the
     pre-grasp; None where the IK misses either, or the swing passes too close to the table
-    or an obstacle (in joint space nothing holds the arm off them) or dips (`_dips`)."""
+    or an obstacle (in joint space nothing holds the arm off them) or dips (`dips_near_glass`)."""
     pre = ik.solve(q_grasp, pre_grasp, False)
     if not pre.reached:
         return None
     over = ik.solve(pre.q, above, False)
     if not over.reached:
         return None
-    swing = _joint_space_path(ik, q_start, above, True, over.q, TRANSIT_SPEED)
-    if swing is None or _dips(ik, q_start, swing, above):
+    swing = _joint_space_path(ik, q_start, above, True, over.q, PLANNER.transit_speed)
+    if swing is None or dips_near_glass(ik, q_start, swing, above):
         return None
-    down = track_path(ik, swing[-1], [above, pre_grasp], TRANSIT_SPEED, False, False,
-                      DESCENT_DEVIATION)
+    down = track_path(ik, swing[-1], [above, pre_grasp], PLANNER.transit_speed, False, False,
+                      PLANNER.descent_deviation)
     return None if down is None else (swing, down)
 
 
@@ -307,7 +274,7 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
         return None
     over, down = transit
     approach_path = _held_or_moving_torso(ik, down[-1], [pre_grasp, grasp_pose], keep_clear,
-                                          APPROACH_DEVIATION)
+                                          PLANNER.approach_deviation)
     if approach_path is None:
         return None
     lifted = _lift(ik, approach_path[-1], grasp_pose, lift, keep_clear)
@@ -324,10 +291,10 @@ def _tracked_plan(ik: ArmIK, q_start: np.ndarray, target: str, grasp: Grasp,
 def _lift(ik: ArmIK, q_start: np.ndarray, grasp_pose: np.ndarray, lift: np.ndarray,
           keep_clear: bool) -> tuple[np.ndarray, tuple[np.ndarray, ...]] | None:
     """Up with the glass to `lift`, or, where the arm does not get that high (at the edge
-    of its reach the IK's last centimetres up hang on a hair), `LOW_LIFT_HEIGHT` over the
+    of its reach the IK's last centimetres up hang on a hair), `PLANNER.low_lift_height` over the
     grasp: the lift pose and the path there."""
     low = grasp_pose.copy()
-    low[2, 3] += LOW_LIFT_HEIGHT
+    low[2, 3] += PLANNER.low_lift_height
     for pose in (lift, low):
         path = _held_or_moving_torso(ik, q_start, [grasp_pose, pose], keep_clear) \
             or _joint_space_path(ik, q_start, pose, keep_clear)
@@ -342,14 +309,15 @@ def _held_or_moving_torso(ik: ArmIK, q_start: np.ndarray, poses: list[np.ndarray
     """A slow stage (into the grasp, up with the glass) with the torso held, or, where the
     arm alone does not get there from the height the transit left the torso at, with it."""
     for move_torso in (False, True):
-        path = track_path(ik, q_start, poses, APPROACH_SPEED, move_torso, keep_clear, deviation)
+        path = track_path(ik, q_start, poses, PLANNER.approach_speed, move_torso, keep_clear,
+                          deviation)
         if path is not None:
             return path
     return None
 
 
 def _joint_space_path(ik: ArmIK, q_start: np.ndarray, goal: np.ndarray, keep_clear: bool,
-                      q_goal: np.ndarray | None = None, speed: float = APPROACH_SPEED
+                      q_goal: np.ndarray | None = None, speed: float = PLANNER.approach_speed
                       ) -> tuple[np.ndarray, ...] | None:
     """Straight in joint space to `q_goal` (default: the IK's solution for `goal`), timed
     by the tool's straight-line travel at `speed`: up with the glass where tracking the
@@ -382,7 +350,7 @@ def executor_plan(executor: ArmIK, q_start: np.ndarray, target: str, grasp: Gras
     with an IK that knows the table and nothing else, in as high as the library's tallest
     object allows, every path only tracked. None if the IK misses a waypoint."""
     return plan_waypoints(executor, q_start, target, grasp, grasp_pose,
-                          executor.table.height + TRANSIT_ABOVE_TABLE, keep_clear=False)
+                          executor.table.height + PLANNER.transit_above_table, keep_clear=False)
 
 
 def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose: np.ndarray,
@@ -407,7 +375,7 @@ def plan_grasp(ik: ArmIK, q_start: np.ndarray, target: PlacedObject, target_pose
     profile = target.definition.profile
     corridor_blocked, palm_blocked, motion_blocked, unreachable = 0, 0, 0, 0
     candidates = [(grasp, pitch, offset) for grasp in target.definition.grasps
-                  for pitch in PITCHES for offset in YAW_OFFSETS]
+                  for pitch in PLANNER.pitches for offset in PLANNER.yaw_offsets]
     for grasp, pitch, offset in candidates:
         point = position + target_pose[:3, 2] * grasp.height
         yaw = float(facing + offset)
@@ -459,13 +427,13 @@ def edge_moved(table: Table, base_pose: np.ndarray, shift: float) -> Table:
 
 def tables_within(table: Table, base_pose: np.ndarray, tolerance: float) -> list[Table]:
     """The tables a perceived `table` may be, for a base at `base_pose`: the edge it faces
-    `tolerance` (m) nearer and farther, the top `HEIGHT_TOLERANCE` higher and lower; none
+    `tolerance` (m) nearer and farther, the top `PLANNER.height_tolerance` higher and lower; none
     for a table known exactly (`tolerance` 0)."""
     if tolerance <= 0:
         return []
     return [*(edge_moved(table, base_pose, shift) for shift in (-tolerance, tolerance)),
             *(dataclasses.replace(table, height=table.height + dz)
-              for dz in (-HEIGHT_TOLERANCE, HEIGHT_TOLERANCE))]
+              for dz in (-PLANNER.height_tolerance, PLANNER.height_tolerance))]
 
 
 def other_objects(data: mujoco.MjData, objects: tuple[PlacedObject, ...], target: str

@@ -21,7 +21,7 @@ from transgrasp_env.control import ArmIK, GraspSequence, Gripper, look_at
 from transgrasp_env.control.base_drive import (MAX_ACCELERATION, MAX_SPEED, MAX_TURN_ACCELERATION,
                                                MAX_TURN_RATE, BaseDrive, continuing)
 from transgrasp_env.control.base_planner import path_length
-from transgrasp_env.control.stand_choice import executor_choice
+from transgrasp_env.control.grasp_planning import GraspPlanner
 from transgrasp_env.grasp_action import grasp_pose_from_action
 from transgrasp_env.objects import Grasp
 from transgrasp_env.poses import body_pose, site_pose
@@ -239,8 +239,9 @@ class GraspPose(ControlMode):
         if self.arm == "auto" or self.base_motion:
             grasp = Grasp(name="commanded", height=float(pose[2, 3] - sim.scene.table.height),
                           opening=min(opening, self.max_opening))
-            choice = executor_choice(sim.scene.table, sim.world_from_base(), sim.data.qpos,
-                                     sim.target_name, grasp, pose, self.arm, self.base_motion)
+            planner = GraspPlanner(sim.scene.table, self.arm, self.base_motion)
+            choice = planner.execution(sim.world_from_base(), sim.data.qpos, grasp, pose,
+                                       sim.target_name)
             if choice is not None:
                 self._use_arm(choice.side, sim)
                 if choice.stand is not None:

@@ -189,27 +189,10 @@ class PR2GlassGraspEnv(gym.Env):
                  render_height: int = 480, render_camera: str = "overview",
                  reconfigure_every: int | None = None, arm: str = "right",
                  base_motion: bool = False) -> None:
-        for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
-                                     ("control_mode", control_mode, tuple(CONTROL_MODES)),
-                                     ("reward_type", reward_type, REWARD_TYPES)):
-            if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of "
-                             f"{self.metadata['render_modes']}, got {render_mode!r}")
-        for name, value in (("width", width), ("height", height), ("render_width", render_width),
-                            ("render_height", render_height)):
-            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
-        if not isinstance(target, str) or not target:
-            raise ValueError(f"target must be 'nearest', 'random' or an object name, got {target!r}")
-        if isinstance(kinect_config, Mapping):
-            kinect_config = KinectConfig(**kinect_config)
-        elif kinect_config is None:
-            kinect_config = KinectConfig()
-        elif not isinstance(kinect_config, KinectConfig):
-            raise TypeError(f"kinect_config must be a KinectConfig or a dict of its fields, "
-                            f"got {type(kinect_config).__name__}")
+        _check_choices(obs_mode, control_mode, reward_type, render_mode, target,
+                       {"width": width, "height": height, "render_width": render_width,
+                        "render_height": render_height}, self.metadata["render_modes"])
+        kinect_config = _kinect_config(kinect_config)
         self.scene_options = dict(objects=tuple(objects), n_distractors=int(n_distractors),
                                   distractors=None if distractors is None else tuple(distractors),
                                   distance_range=(float(distance_range[0]),
@@ -345,6 +328,18 @@ class PR2GlassGraspEnv(gym.Env):
         self._names = tuple(o.name for o in scene.objects)
         self._kinds = tuple(o.kind for o in scene.objects)
         self._classes = tuple(o.optical_class for o in scene.objects)
+
+    @property
+    def kinect(self) -> KinectSensor | None:
+        """The head Kinect's sensor: made at the first rgbd observation, kept across resets
+        (a reconfiguring one makes it anew), freed by `close()`."""
+        return self._sensor
+
+    @property
+    def scene_pool(self) -> ScenePool | None:
+        """The one compiled model every reset writes its scene into (None before the first
+        reset, or where the objects need a model of their own each scene)."""
+        return self._pool or None
 
     def _choose_target(self, rule: str) -> int:
         objects = self.scene.objects
@@ -610,3 +605,33 @@ class PR2GlassGraspEnv(gym.Env):
         if state["data"] is not None:
             state = {**state, "data": data_from_state(state["scene"].model, state["data"])}
         self.__dict__.update(state)
+
+
+def _check_choices(obs_mode: str, control_mode: str, reward_type: str, render_mode: str | None,
+                   target: str, sizes: dict[str, int], render_modes: list[str]) -> None:
+    """Raises ValueError naming the first argument that is not one of its choices."""
+    for name, value, allowed in (("obs_mode", obs_mode, OBS_MODES),
+                                 ("control_mode", control_mode, tuple(CONTROL_MODES)),
+                                 ("reward_type", reward_type, REWARD_TYPES)):
+        if value not in allowed:
+            raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+    if render_mode is not None and render_mode not in render_modes:
+        raise ValueError(f"render_mode must be None or one of {render_modes}, got "
+                         f"{render_mode!r}")
+    for name, value in sizes.items():
+        if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    if not isinstance(target, str) or not target:
+        raise ValueError(f"target must be 'nearest', 'random' or an object name, got {target!r}")
+
+
+def _kinect_config(value: KinectConfig | Mapping[str, Any] | None) -> KinectConfig:
+    """A KinectConfig from one, a dict of its fields, or None (the defaults)."""
+    if isinstance(value, Mapping):
+        return KinectConfig(**value)
+    if value is None:
+        return KinectConfig()
+    if not isinstance(value, KinectConfig):
+        raise TypeError(f"kinect_config must be a KinectConfig or a dict of its fields, "
+                        f"got {type(value).__name__}")
+    return value

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cache
@@ -35,7 +36,8 @@ ObjectSource = str | Path | ObjectDefinition
 
 @dataclass(frozen=True)
 class PlacedObject:
-    """One object of a scene, as placed (its pose when the scene starts)."""
+    """One object of a scene, as placed (its pose when the scene starts; `moved_to` gives it
+    where it stands later, as a sensor frame's ground truth holds it)."""
 
     name: str
     kind: str
@@ -47,6 +49,11 @@ class PlacedObject:
     @property
     def position(self) -> np.ndarray:
         return self.pose[:3, 3]
+
+    def moved_to(self, pose: np.ndarray) -> PlacedObject:
+        """The same object standing at `pose` (world 4×4): as a sensor frame sees it later."""
+        return dataclasses.replace(self, pose=np.asarray(pose, dtype=float),
+                                   distance=float(np.hypot(*np.asarray(pose)[:2, 3])))
 
 
 @dataclass(frozen=True)

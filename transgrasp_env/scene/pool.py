@@ -96,6 +96,11 @@ class ScenePool:
         return np.concatenate([[*self._parked(i), 1.0, 0.0, 0.0, 0.0]
                                for i in range(len(self._definitions))])
 
+    @property
+    def definitions(self) -> dict[str, ObjectDefinition]:
+        """Every body the pool holds (scene name → definition), in the scene or parked."""
+        return dict(self._definitions)
+
     def scene(self, seed: int, texture: bool = True) -> Scene:
         """Writes the scene of `seed` into the pool's model (start it with `reset(data)`);
         `texture=False` leaves the table top's texels as they were (for a model that is

@@ -39,6 +39,11 @@ class Table:
         if self.front < NEAREST_FRONT:
             raise ValueError(f"table front edge at x={self.front} m would cut into the PR2's base")
 
+    @staticmethod
+    def nearest_front_at(x: float) -> float:
+        """A front edge at `x`, or as near the robot's start as a table's may be."""
+        return max(float(x), NEAREST_FRONT)
+
     @property
     def centre(self) -> np.ndarray:
         return np.array([self.front + self.depth / 2, 0.0, self.height])

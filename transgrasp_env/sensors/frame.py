@@ -7,16 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perception.rgbd_io import RGBDFrame
-
-
-@dataclass(frozen=True)
-class ObjectInfo:
-    """An object in view: name, optical class, 4×4 world pose (bottom centre, z up)."""
-
-    name: str
-    kind: str
-    optical_class: str
-    pose: np.ndarray = field(repr=False)
+from transgrasp_env.scene import PlacedObject
 
 
 @dataclass(frozen=True)
@@ -28,7 +19,7 @@ class GroundTruth:
     optical_class: np.ndarray  # (H, W) uint8: index into OPTICAL_CLASSES, 255 = nothing
     ideal_depth: np.ndarray  # (H, W) float32 m, first surface incl. glass, NaN = nothing
     depth_behind_glass: np.ndarray  # (H, W) float32 m, first non-glass surface
-    objects: tuple[ObjectInfo, ...]
+    objects: tuple[PlacedObject, ...]  # each as it stands at capture (pose, distance)
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from transgrasp_env.pr2.names import HEAD_CAMERA
 from transgrasp_env.scene import Scene
 from transgrasp_env.sensors.depth_model import (GLASS, NO_SURFACE, SPECULAR, SurfaceInputs,
                                                 apply_depth_model, geometric_masks)
-from transgrasp_env.sensors.frame import GroundTruth, KinectFrame, ObjectInfo
+from transgrasp_env.sensors.frame import GroundTruth, KinectFrame
 from transgrasp_env.sensors.glass_appearance import reflect_glass_pixels
 from transgrasp_env.sensors.kernels import add_sensor_noise, incidence_cosine, surface_normals
 from transgrasp_env.sensors.kinect_config import KinectConfig
@@ -113,9 +113,7 @@ class KinectSensor:
             depth = apply_depth_model(inputs, self.config, depth_rng, masks)
             rgb = colour.result()
 
-        objects = tuple(ObjectInfo(name=o.name, kind=o.kind, optical_class=o.optical_class,
-                                   pose=body_pose(data, o.name))
-                        for o in self.scene.objects)
+        objects = tuple(o.moved_to(body_pose(data, o.name)) for o in self.scene.objects)
         truth = GroundTruth(object_ids=object_ids, geom_ids=passes.geom_ids,
                             optical_class=optical, ideal_depth=passes.depth,
                             depth_behind_glass=passes.depth_behind_glass, objects=objects)

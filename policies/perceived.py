@@ -20,47 +20,69 @@ import numpy as np
 from perception import ObjectEstimate, PoseModel, detect, estimate_poses
 from perception.detection import Detection, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
-from transgrasp_env.control import MAX_OBSTACLES, GraspPlan, Obstacle, PlanFailure
-from transgrasp_env.control.base_planner import BASE_HALF_WIDTH, path_length
-from transgrasp_env.control.grasp_planner import edge_moved, side_grasp_pose
-from transgrasp_env.control.stand_choice import Choice, arms_for, executor_choice, plan_with_stands
+from transgrasp_env.control import (MAX_OBSTACLES, Choice, GraspPlan, GraspPlanner, Obstacle,
+                                    PlanFailure, base_front, path_length)
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
 from transgrasp_env.scene import PlacedObject, Table
-from transgrasp_env.scene.table import NEAREST_FRONT
 
-TABLE_THICKNESS = 0.03  # m: the perceived top's thickness for the IK's clearance box
-TABLE_MARGIN = 0.01  # m the table is taken larger than its fitted plane's inliers reach (the
-# Kinect loses a few readings along its edges); larger, and a plan made on it no longer
-# moves the arm as the env's execution on the real table does. Plans are checked with the
-# front edge this much either way (`plan_grasp`'s table tolerance).
-EXCLUSION_PX = 5  # px round a recognised object's silhouette that are its own
-REMEMBERED_MARGIN = 0.03  # m: an obstacle remembered this near the target is the target
-IMAGE_BORDER_PX = 3  # px: a hull point this near the image's border is where the view ends
-FRONT_BORDER_PX = 10  # px: facing the table, its front edge this near the image's bottom row
-# may be where the view ends (a glass near the edge, or its shadow, cuts the fitted plane's
-# hull a few rows above the bottom)
-TOP_OVER_BASE = 0.04  # m: a table's front edge the Kinect does not see is taken this far over
-# the front of the base (a table top reaches over a PR2 standing at it)
-LOOK_BEYOND = 0.85  # m from the base: where the Kinect misses glass, it drives closer to look
-MAX_LOOKS = 2  # drives to look again an episode at most: closer, then from another side
-NEW_SIDE = np.radians(60)  # a look from another side faces at least this far off every
-SIDE_LOOK_SHIFTS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # m a look from another side moves its spot
-LOOK_TABLE_TOLERANCE = 0.02  # m: a look must be out of reach from here with the table's
-# front edge this much nearer or farther (else the env, on the real table, grasps there)
-UNSEEN_BACK = 0.25  # m: and reached from a stand with the back edge this much farther (the
-# view often ends before it, 0.16 m short in the median from the start: the perceived table
-# is short; its sides are symmetric, seen). Farther, and no look from the back is sent for
-# a target in the middle band
-MAX_ACTIONS = MAX_LOOKS + 3  # grasp_pose actions an episode at most: the looks, two drives
-# to a stand (the view from the first may show its grasp blocked), the grasp
-LOOK_HEIGHT = 0.08  # m above the table: the point it asks the head to look at
-SAME_MATCH = 0.05  # score: objects recognised as the target model this near the best match
-# are equally it (the nearest is grasped); worse ones are other glass taken for it
-TIGHTENED = ((0.003, 0.01), (0.003, 0.02), (0.003, 0.03))  # (m narrower, m lower): where
-# every grasp is blocked, each region's bounding cylinder is taken so much smaller, step by
-# step, and planned again (lone black or steel distractors come out 2-3 mm wider and 0.8-3.2
-# cm taller than they are, median per kind; the corridor passes 4 cm over a top)
+@dataclass(frozen=True)
+class PerceivedPolicyConfig:
+    """The perception policy's tuned numbers (tuned on grasp seeds 120000, 140000 and 160000),
+    each with its reason."""
+
+    table_thickness: float = 0.03  # m: the perceived top's thickness for the IK's clearance box
+    table_margin: float = 0.01  # m the table is taken larger than its plane's inliers reach
+    # (the Kinect loses readings along its edges); larger, and a plan made on it no longer
+    # moves the arm as the env's execution on the real table does; plans are also checked
+    # with the facing edge this much either way (the planner's table tolerance)
+    exclusion_px: int = 5  # px round a recognised object's silhouette that are its own
+    remembered_margin: float = 0.03  # m: an obstacle remembered this near the target is it
+    image_border_px: int = 3  # px: a hull point this near the image's border is where the
+    # view ends
+    front_border_px: int = 10  # px: facing the table, its front edge this near the image's
+    # bottom row may be where the view ends (glass near the edge, or its shadow, cuts the
+    # plane's hull a few rows above the bottom)
+    top_over_base: float = 0.04  # m: a front edge the Kinect does not see is taken this far
+    # over the front of the base (a table top reaches over a PR2 standing at it)
+    look_beyond: float = 0.85  # m from the base: where the Kinect misses glass, it drives
+    # closer to look
+    max_looks: int = 2  # drives to look again an episode at most: closer, then another side
+    new_side: float = float(np.radians(60))  # rad: a look from another side faces at least
+    # this far off every heading a view was taken from
+    side_look_shifts: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # m a look from
+    # another side moves its spot, until only a stand reaches it
+    look_table_tolerance: float = 0.02  # m: a look must be out of reach from here with the
+    # table's facing edge this much nearer or farther (else the env, on the real table,
+    # grasps there)
+    unseen_back: float = 0.25  # m: and reached from a stand with the back edge this much
+    # farther (the view from the start ends 0.16 m short of it in the median); farther, and
+    # no look from the back is sent for a target in the middle band
+    look_height: float = 0.08  # m above the table: the point the head is asked to look at
+    same_match: float = 0.05  # score: objects recognised as the target model this near the
+    # best match are equally it (the nearest is grasped); worse ones are other glass
+    tightened: tuple[tuple[float, float], ...] = ((0.003, 0.01), (0.003, 0.02), (0.003, 0.03))
+    # (m narrower, m lower): where every grasp is blocked, each region's bounding cylinder
+    # is taken so much smaller, step by step, and planned again (lone black or steel
+    # distractors come out 2-3 mm wider and 0.8-3.2 cm taller, median per kind)
+
+    def __post_init__(self) -> None:
+        for name in ("table_thickness", "table_margin", "look_beyond", "unseen_back",
+                     "look_height", "look_table_tolerance", "remembered_margin"):
+            if not np.isfinite(getattr(self, name)) or getattr(self, name) < 0:
+                raise ValueError(f"{name} must be a finite, non-negative number of metres, "
+                                 f"got {getattr(self, name)!r}")
+        if self.max_looks < 0:
+            raise ValueError(f"max_looks must be non-negative, got {self.max_looks}")
+
+    @property
+    def max_actions(self) -> int:
+        """grasp_pose actions an episode at most: the looks, two drives to a stand (the
+        view from the first may show its grasp blocked), the grasp."""
+        return self.max_looks + 3
+
+
+MAX_ACTIONS = PerceivedPolicyConfig().max_actions
 
 
 @dataclass(frozen=True)
@@ -96,11 +118,11 @@ class PerceptionGraspPolicy:
     "grasp_pose"`) to a `grasp_pose` action, or None when there is nothing it can grasp.
 
     `target`: "nearest" recognised glass object, or a model name (the object recognised as
-    it best: the nearest of those within `SAME_MATCH` of the best score; where that has no
+    it best: the nearest of those within `config.same_match` of the best score; where that has no
     grasp, the others recognised as it, best match first). `models`: the glass objects
     that may be on the table (names or `PoseModel`s of library objects, whose taught
     grasps it uses). Where every grasp is blocked, the regions of holes and readings are
-    planned round again at the bias they are read with (`TIGHTENED`). After each call
+    planned round again at the bias they are read with (`config.tightened`). After each call
     `last_perception` holds what it saw and `last_plan` the plan, or the `PlanFailure` that
     says why there is none (`not_detected`,
     `unreachable`, `blocked`). `arm` and `base_motion` as the env's: with `base_motion`, a
@@ -111,7 +133,12 @@ class PerceptionGraspPolicy:
     """
 
     def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
-                 method: str = "ours", arm: str = "right", base_motion: bool = False) -> None:
+                 method: str = "ours", arm: str = "right", base_motion: bool = False,
+                 config: PerceivedPolicyConfig | None = None) -> None:
+        if config is not None and not isinstance(config, PerceivedPolicyConfig):
+            raise TypeError(f"config must be a PerceivedPolicyConfig, got "
+                            f"{type(config).__name__}")
+        self.config = config or PerceivedPolicyConfig()
         if not isinstance(target, str) or not target:
             raise ValueError(f"target must be 'nearest' or a model name, got {target!r}")
         self.models = tuple(m if isinstance(m, PoseModel) else glass_pose_models([m])[0]
@@ -119,7 +146,7 @@ class PerceptionGraspPolicy:
         if target != "nearest" and target not in {m.name for m in self.models}:
             raise ValueError(f"target {target!r} is not among the models "
                              f"{[m.name for m in self.models]}")
-        arms_for(arm)
+        GraspPlanner(Table(), arm)  # checks the arm
         self.target, self.method, self.arm, self.base_motion = target, method, arm, base_motion
         self.last_perception: Perception | None = None
         self.last_target: PerceivedObject | None = None  # the object it chose to grasp
@@ -136,13 +163,22 @@ class PerceptionGraspPolicy:
         self._back_seen = False  # whether one of those views showed its far edge
         self._seen_spots: list[tuple[float, float]] = []  # where it saw things on the table
         self._driven_for: PerceivedObject | None = None  # the target it last drove to grasp
-        self._looks = 0
-        self._headings: list[float] = []  # the base headings of the views so far
+        self.looks = 0  # drives to look again made this episode (at most `config.max_looks`)
+        self.headings: list[float] = []  # the base headings of the views so far
         self.looking = False  # the last action drives closer to look, it grasps nothing
 
     def __call__(self, observation: dict, info: object = None) -> np.ndarray | None:
         del info  # what the robot sees is all it uses
-        perception = self.perceive(observation)
+        return self.act(self.perceive(observation), observation)
+
+    @property
+    def seen_table(self) -> Table | None:
+        """With base motion, the table box covering every view of this episode."""
+        return self._seen_table
+
+    def act(self, perception: Perception, observation: dict) -> np.ndarray | None:
+        """The action for `perception`, what it made of `observation`'s frame (`perceive`):
+        a grasp, a drive to a stand or to look again, or None (`last_plan` says why)."""
         self.last_perception = perception
         self.last_target = self.last_choice = None
         self.looking = False
@@ -185,10 +221,11 @@ class PerceptionGraspPolicy:
         accounted = np.zeros(depth.shape, bool)
         for estimate in estimates:
             accounted |= estimate.mask
-        accounted = _grown(accounted, EXCLUSION_PX)
+        accounted = _grown(accounted, self.config.exclusion_px)
         clutter = occupied_cylinders(depth, K, plane, accounted)
         obstacles = tuple(_to_world(c, world_from_camera) for c in clutter)
-        table, back_seen = _table(plane, world_from_camera, K, depth.shape, world_from_base)
+        table, back_seen = perceived_table(plane, world_from_camera, K, depth.shape,
+                                           world_from_base, self.config)
         return Perception(detection, objects, obstacles, table, back_seen)
 
     # ------------------------------------------------------------------ planning
@@ -201,8 +238,9 @@ class PerceptionGraspPolicy:
         spots = [(o.x, o.y) for o in perception.obstacles]
         spots += [tuple(o.world_from_object[:2, 3]) for o in perception.objects]
         self._seen_spots += spots
-        far = [p for p in spots if np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]) > LOOK_BEYOND]
-        if self._looks == 0 and far:
+        far = [p for p in spots
+               if np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]) > self.config.look_beyond]
+        if self.looks == 0 and far:
             x, y = max(far, key=lambda p: np.hypot(p[0] - base[0, 3], p[1] - base[1, 3]))
             towards = float(np.arctan2(y - base[1, 3], x - base[0, 3]))
             # from the robot, else across a side or the back edge
@@ -216,19 +254,20 @@ class PerceptionGraspPolicy:
     def _look_from_another_side(self, perception: Perception, observation: dict,
                                 spot: np.ndarray) -> Choice | None:
         """A drive to a stand facing the table from a side it has not looked from (at least
-        `NEW_SIDE` off each heading of its views) whose head looks at `spot`: glass hidden
+        `config.new_side` off each heading of its views) whose head looks at `spot`: glass hidden
         behind glass, or merged with it in the image, stands apart seen across the line it
-        was seen along; a side it looked from would show the same. The spot is moved along a table axis towards that side until only a stand there
+        was seen along; a side it looked from would show the same. The spot is moved along a
+        table axis towards that side until only a stand there
         reaches it (from here the env would grasp, not drive)."""
         x, y = spot
         return self._drive_to_look(perception, observation, [
             ((x - shift * np.cos(yaw), y - shift * np.sin(yaw)), yaw, True)
             for yaw in (0.0, np.pi / 2, -np.pi / 2, np.pi)
-            if self._new_side(yaw) for shift in SIDE_LOOK_SHIFTS])
+            if self._new_side(yaw) for shift in self.config.side_look_shifts])
 
     def _new_side(self, heading: float) -> bool:
         """Whether a stand facing `heading` looks from a side none of its views looked from."""
-        return all(_turn(heading, seen) >= NEW_SIDE for seen in self._headings)
+        return all(turn_between(heading, seen) >= self.config.new_side for seen in self.headings)
 
     def _drive_to_look(self, perception: Perception, observation: dict,
                        looks: list[tuple[tuple[float, float], float, bool]]) -> Choice | None:
@@ -237,38 +276,38 @@ class PerceptionGraspPolicy:
         drives to the nearest stand that reaches it and turns the head onto it (the policy
         never grasps there). For each yaw, the first spot that drives."""
         base = np.asarray(observation["base_pose"], dtype=float)
-        grasp = Grasp(name="look", height=LOOK_HEIGHT, opening=0.08)
+        q = observation["joint_pos"]
+        grasp = Grasp(name="look", height=self.config.look_height, opening=0.08)
         table = self._seen_table  # a view from a side does not show the front edge
+        planner = GraspPlanner(table, self.arm, base_motion=True)
         choices: dict[float, Choice] = {}
         for (x, y), yaw, new_side in looks:
             if yaw in choices:
                 continue
-            point = np.array([x, y, table.height + LOOK_HEIGHT])
-            pose = side_grasp_pose(point, float(yaw), np.radians(40))
-            choice = executor_choice(table, base, observation["joint_pos"], "look",
-                                     grasp, pose, self.arm, True)
+            point = np.array([x, y, table.height + self.config.look_height])
+            pose = GraspPlanner.aim(point, float(yaw), np.radians(40))
+            choice = planner.execution(base, q, grasp, pose, "look")
             if choice is None or choice.stand is None:  # no stand, or it would grasp there
                 continue
-            if any(executor_choice(edge_moved(table, base, shift), base,
-                                   observation["joint_pos"], "look", grasp, pose, self.arm)
-                   for shift in (-LOOK_TABLE_TOLERANCE, LOOK_TABLE_TOLERANCE)):
+            tolerance = self.config.look_table_tolerance
+            if any(planner.facing_edge_moved(base, shift).execution(base, q, grasp, pose, "look")
+                   for shift in (-tolerance, tolerance)):
                 continue  # on the real table, an arm might reach it from here: no drive
             if not self._back_seen:  # the back edge may lie farther than it saw
-                deeper = executor_choice(_deeper(table), base,
-                                         observation["joint_pos"], "look", grasp, pose,
-                                         self.arm, True)
+                deeper = planner.on_table(_deeper(table, self.config.unseen_back)).execution(
+                    base, q, grasp, pose, "look")
                 if deeper is None or deeper.stand is None:
                     continue  # no stand might reach it there
-            if not new_side or self._new_side(_heading(choice.stand.pose)):
+            if not new_side or self._new_side(heading_of(choice.stand.pose)):
                 choices[yaw] = choice
         if not choices:
             return None
-        self._looks += 1
+        self.looks += 1
         self.looking = True
         return min(choices.values(), key=lambda c: path_length(list(c.path)))
 
     def _plan(self, perception: Perception, observation: dict) -> Choice | PlanFailure:
-        self._headings.append(_heading(np.asarray(observation["base_pose"], dtype=float)))
+        self.headings.append(heading_of(np.asarray(observation["base_pose"], dtype=float)))
         if self.base_motion and perception.table is not None:  # the table of every view
             self._seen_table = _union(self._seen_table, perception.table)
             self._back_seen = self._back_seen or perception.back_seen
@@ -277,16 +316,16 @@ class PerceptionGraspPolicy:
                       if self.target == "nearest" or o.model == self.target]
         if self.target != "nearest" and candidates:
             best = max(o.score for o in candidates)
-            candidates = [o for o in candidates if o.score >= best - SAME_MATCH]
+            candidates = [o for o in candidates if o.score >= best - self.config.same_match]
         if not candidates and self._driven_for is not None and table is not None:
             # it drove for a target the new view misses (a thin tube seen side on, glass
             # behind glass): the target stands where it was seen, the base pose is exact
             candidates = [self._driven_for]
         if not candidates or table is None:
             if self.base_motion:  # what it saw on the way: a look elsewhere may not show it
-                self._seen_obstacles += _view_obstacles(perception)
+                self._seen_obstacles += view_obstacles(perception)
             found = ", ".join(o.model for o in perception.objects) or "no glass"
-            if self.base_motion and table is not None and self._looks < MAX_LOOKS:
+            if self.base_motion and table is not None and self.looks < self.config.max_looks:
                 look = self._look_again(perception, observation)
                 if look is not None:
                     return look
@@ -296,7 +335,7 @@ class PerceptionGraspPolicy:
         choice = self._plan_for(first, perception, observation, table)
         seen_first = self._seen_obstacles
         if (isinstance(choice, PlanFailure) and choice.reason == "blocked" and self.base_motion
-                and self._looks < MAX_LOOKS):  # its neighbours, seen from another side
+                and self.looks < self.config.max_looks):  # its neighbours, seen from another side
             look = self._look_from_another_side(perception, observation,
                                                 first.world_from_object[:2, 3])
             if look is not None:
@@ -314,7 +353,7 @@ class PerceptionGraspPolicy:
             self.last_target, self._seen_obstacles = first, seen_first
         if isinstance(choice, PlanFailure) and choice.reason == "blocked":
             self._seen_obstacles = seen_before  # the regions at their measured bias
-            for tightened in TIGHTENED:
+            for tightened in self.config.tightened:
                 tight = self._plan_for(first, perception, observation, table, tightened)
                 if not isinstance(tight, PlanFailure):
                     return tight
@@ -330,10 +369,10 @@ class PerceptionGraspPolicy:
         lower); sets `last_target`."""
         self.last_target = target
         definition = load_object(target.model)
-        others = _view_obstacles(perception, but=target, tightened=tightened)
+        others = view_obstacles(perception, but=target, tightened=tightened)
         position = target.world_from_object[:2, 3]
         if self.base_motion:  # what earlier views showed, but the target itself
-            clear = definition.profile.max_radius + REMEMBERED_MARGIN
+            clear = definition.profile.max_radius + self.config.remembered_margin
 
             def apart(o: Obstacle) -> bool:
                 return bool(np.hypot(o.x - position[0], o.y - position[1]) > clear + o.radius)
@@ -348,23 +387,22 @@ class PerceptionGraspPolicy:
         placed = PlacedObject(name=target.model, kind=target.model,
                               optical_class="glass", pose=target.world_from_object,
                               distance=target.distance, definition=definition)
-        return plan_with_stands(table, np.asarray(observation["base_pose"], float),
-                                observation["joint_pos"], placed, target.world_from_object,
-                                others, self.arm, self.base_motion, TABLE_MARGIN)
+        planner = GraspPlanner(table, self.arm, self.base_motion, self.config.table_margin)
+        return planner.plan(observation["base_pose"], observation["joint_pos"], placed, others)
 
 
-def _heading(pose: np.ndarray) -> float:
+def heading_of(pose: np.ndarray) -> float:
     return float(np.arctan2(pose[1, 0], pose[0, 0]))
 
 
-def _turn(a: float, b: float) -> float:
+def turn_between(a: float, b: float) -> float:
     """The angle between two headings, in [0, π]."""
     return abs(float(np.angle(np.exp(1j * (a - b)))))
 
 
-def _deeper(table: Table) -> Table:
-    """`table` with its back edge `UNSEEN_BACK` farther away."""
-    return dataclasses.replace(table, depth=table.depth + UNSEEN_BACK)
+def _deeper(table: Table, by: float) -> Table:
+    """`table` with its back edge `by` (m) farther away."""
+    return dataclasses.replace(table, depth=table.depth + by)
 
 
 def _union(a: Table | None, b: Table) -> Table:
@@ -384,10 +422,11 @@ def _grown(mask: np.ndarray, pixels: int) -> np.ndarray:
 
 def _to_world(cylinder: Cylinder, world_from_camera: np.ndarray) -> Obstacle:
     foot = world_from_camera[:3, :3] @ cylinder.foot + world_from_camera[:3, 3]
-    return Obstacle(float(foot[0]), float(foot[1]), cylinder.radius, float(foot[2] + cylinder.height))
+    return Obstacle(float(foot[0]), float(foot[1]), cylinder.radius,
+                    float(foot[2] + cylinder.height))
 
 
-def _view_obstacles(perception: Perception, but: PerceivedObject | None = None,
+def view_obstacles(perception: Perception, but: PerceivedObject | None = None,
                     tightened: tuple[float, float] = (0.0, 0.0)) -> list[Obstacle]:
     """Everything one view showed on the table, `but` one recognised object, as obstacles;
     each region's bounding cylinder `tightened` (m narrower, m lower)."""
@@ -404,34 +443,33 @@ def _model_obstacle(seen: PerceivedObject, definition) -> Obstacle:
                     float(z + definition.profile.height))
 
 
-def _table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
-           image_shape: tuple[int, int], world_from_base: np.ndarray
-           ) -> tuple[Table | None, bool]:
+def perceived_table(plane: TablePlane, world_from_camera: np.ndarray, K: np.ndarray,
+           image_shape: tuple[int, int], world_from_base: np.ndarray,
+           config: PerceivedPolicyConfig) -> tuple[Table | None, bool]:
     """The table as the plane fitted to it shows it: its height, and the box round its
-    inlier hull grown by `TABLE_MARGIN` (symmetric about the axis the robot started on
+    inlier hull grown by `config.table_margin` (symmetric about the axis the robot started on
     before it, as `Table` is), in the world; and whether its far edge was in view (no hull
     point there at the image's border). Where the hull's front runs along the image's
     bottom, the front edge lies out of view: facing the table, the robot takes it
-    `TOP_OVER_BASE` over its base's front."""
+    `config.top_over_base` over its base's front."""
     hull = plane.hull.reshape(-1, 2).astype(float)
     origin = -plane.offset * plane.normal  # the plane's point nearest the camera
     points = origin + hull @ plane.basis
     in_world = points @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
     height = float(np.median(in_world[:, 2]))
-    front = max(float(in_world[:, 0].min()) - TABLE_MARGIN, NEAREST_FRONT)
+    front = Table.nearest_front_at(float(in_world[:, 0].min()) - config.table_margin)
     pixels = (points @ K.T)[:, :2] / points[:, 2:]
     rows = pixels[:, 1]
-    at_border = ((pixels < IMAGE_BORDER_PX)
-                 | (pixels > np.array(image_shape[::-1]) - 1 - IMAGE_BORDER_PX)).any(axis=1)
+    at_border = ((pixels < config.image_border_px)
+                 | (pixels > np.array(image_shape[::-1]) - 1 - config.image_border_px)).any(axis=1)
     back_seen = not at_border[in_world[:, 0] >= in_world[:, 0].max() - 0.01].any()
     nearest = in_world[:, 0] <= in_world[:, 0].min() + 0.01
     facing = world_from_base[0, 0] > np.cos(np.radians(30))  # the base looks along +x
-    if facing and np.any(rows[nearest] >= image_shape[0] - 1 - FRONT_BORDER_PX):
-        base_front = world_from_base[0, 3] + BASE_HALF_WIDTH / world_from_base[0, 0]
-        front = min(front, float(base_front) - TOP_OVER_BASE)
-    depth = float(in_world[:, 0].max()) + TABLE_MARGIN - front
-    width = 2.0 * (float(np.abs(in_world[:, 1]).max()) + TABLE_MARGIN)
+    if facing and np.any(rows[nearest] >= image_shape[0] - 1 - config.front_border_px):
+        front = min(front, base_front(world_from_base) - config.top_over_base)
+    depth = float(in_world[:, 0].max()) + config.table_margin - front
+    width = 2.0 * (float(np.abs(in_world[:, 1]).max()) + config.table_margin)
     if depth <= 0 or width <= 0 or height <= 0:
         return None, False
     return (Table(height=height, front=front, depth=depth, width=width,
-                  thickness=TABLE_THICKNESS), back_seen)
+                  thickness=config.table_thickness), back_seen)
