@@ -182,6 +182,16 @@ def _eval_grasp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval_depth(args: argparse.Namespace) -> int:
+    from transgrasp.experiments.depth_eval import (DepthEvalConfig, markdown_table,
+                                                   run_depth_eval)
+
+    config = DepthEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                             methods=tuple(args.methods), width=args.width, height=args.height)
+    _run_experiment("depth", config, run_depth_eval, markdown_table, args)
+    return 0
+
+
 def _dataset(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
@@ -284,7 +294,7 @@ def _add_frame_commands(commands) -> None:
 
 
 def _add_eval_commands(commands) -> None:
-    """`eval detection | pose | grasp`: the thesis's experiments."""
+    """`eval detection | pose | depth | grasp`: the thesis's experiments, and depth completion."""
     evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
     experiments = evaluate.add_subparsers(dest="experiment", required=True)
     detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
@@ -296,7 +306,8 @@ def _add_eval_commands(commands) -> None:
     detection.add_argument("--methods", nargs="+", default=None,
                            help="thesis_as_written (the thesis's recipe as published), thesis "
                                 "(ours, model-free), thesis_models (ours, given the glass "
-                                "objects' models), lysenkov (default: all four)")
+                                "objects' models), lysenkov (default: all four), or your "
+                                "perception.Detector as FILE.py:factory or module:factory")
     detection.add_argument("--width", type=int, default=640)
     detection.add_argument("--height", type=int, default=480)
     _add_worker_arguments(detection)
@@ -314,6 +325,19 @@ def _add_eval_commands(commands) -> None:
                            "setting its own log)")
     _add_worker_arguments(pose)
     pose.set_defaults(run=_eval_pose)
+    depth = experiments.add_parser(
+        "depth", help="depth completion of glass against the ideal depth (TransCG's metrics)")
+    depth.add_argument("--scenes", type=int, default=60)
+    depth.add_argument("--seed-start", type=int, default=1000)
+    depth.add_argument("--methods", nargs="+", default=["raw", "nearest", "inpaint"],
+                       help="raw (the Kinect's depth), nearest, inpaint, or your "
+                            "perception.DepthCompleter as FILE.py:factory or module:factory")
+    depth.add_argument("--width", type=int, default=640)
+    depth.add_argument("--height", type=int, default=480)
+    depth.add_argument("--out", type=Path, default=None,
+                       help="results JSON (default runs/eval/depth_seeds_<S>[...].json)")
+    _add_worker_arguments(depth)
+    depth.set_defaults(run=_eval_depth)
     grasp = experiments.add_parser(
         "grasp", help="Table 6.2: grasp success of the recognised object, by distance")
     grasp.add_argument("--poses", default="perceived", choices=["perceived", "truth"],

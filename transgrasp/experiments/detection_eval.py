@@ -21,11 +21,13 @@ import numpy as np
 
 from perception import PoseModel
 from perception.detection import Detection, DetectionConfig, detect
+from perception.methods import MethodError, checked_detection
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
+from transgrasp.plugins import is_plugin, load_method
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
@@ -61,10 +63,27 @@ def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]
     return glass_pose_models(names)
 
 
+def method_label(method: str) -> str:
+    """A method's name in tables and plots: a built-in's label, else its import path."""
+    return EVAL_METHODS[method].label if method in EVAL_METHODS else method
+
+
+def method_stem(method: str) -> str:
+    """A method's part of a default file name: a built-in's name, a plug-in's file or
+    module and factory (`hole_detector-make_detector`)."""
+    if not is_plugin(method):
+        return method
+    where, _, name = method.rpartition(":")
+    return f"{Path(where).stem if where.endswith('.py') else where.replace('.', '-')}-{name}"
+
+
 def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
                models: Sequence[PoseModel] | None = None) -> Detection:
     """Detection by one of `EVAL_METHODS` (with the thesis's five glass models unless
-    `models` are given, for the methods that use them)."""
+    `models` are given, for the methods that use them), or by a `perception.Detector` named
+    by its import path (`FILE.py:factory`, `module:factory`), its result checked."""
+    if is_plugin(method):
+        return checked_detection(load_method(method)(rgb, depth, K), depth.shape, method)
     spec = EVAL_METHODS[method]
     chosen = (glass_models() if models is None else tuple(models)) if spec.with_models else ()
     return detect(rgb, depth, K, method=spec.detector, config=spec.config, models=chosen)
@@ -83,9 +102,10 @@ class DetectionEvalConfig(RunConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        unknown = set(self.methods) - set(EVAL_METHODS)
+        unknown = {m for m in self.methods if m not in EVAL_METHODS and not is_plugin(m)}
         if unknown or not self.methods:
-            raise ValueError(f"methods must be among {tuple(EVAL_METHODS)}, got {self.methods}")
+            raise ValueError(f"methods must be among {tuple(EVAL_METHODS)} or a detector's "
+                             f"import path (FILE.py:factory, module:factory), got {self.methods}")
         if not 0 < self.iou_threshold <= 1:
             raise ValueError(f"iou_threshold must be in (0, 1], got {self.iou_threshold}")
 
@@ -93,7 +113,8 @@ class DetectionEvalConfig(RunConfig):
     def default_stem(self) -> str:
         """The results' file name without its suffix, naming each setting the command line
         sets where it is not the default: a run resumes only its own log."""
-        methods = "" if self.methods == tuple(EVAL_METHODS) else "_" + "_".join(self.methods)
+        methods = ("" if self.methods == tuple(EVAL_METHODS)
+                   else "_" + "_".join(map(method_stem, self.methods)))
         return f"detection{self.stem_suffix}{methods}"
 
 
@@ -205,7 +226,10 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
               "hole_fraction": float(np.isnan(frame.depth).mean()), "methods": {}}
     for method in config.methods:
         start = time.perf_counter()
-        detection = run_method(method, frame.rgb, frame.depth, frame.K)
+        try:
+            detection = run_method(method, frame.rgb, frame.depth, frame.K)
+        except MethodError as error:  # the scenes done so far stay in the log
+            raise MethodError(f"scene {seed}: {error}") from error
         counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
                                   glass, opaque, config.iou_threshold)
         counts["seconds"] = time.perf_counter() - start
@@ -252,9 +276,13 @@ def markdown_table(summary: dict) -> str:
     lines = ["| method | recall | precision | candidates | thesis recall | thesis precision |",
              "| --- | ---: | ---: | ---: | ---: | ---: |"]
     for method, result in summary["methods"].items():
-        paper = THESIS_TABLE_6_1[EVAL_METHODS[method].detector]
-        lines.append(f"| {EVAL_METHODS[method].label} | {result['recall']:.2%} | {result['precision']:.2%} | "
-                     f"{result['candidates']} | {paper['recall']:.2%} | {paper['precision']:.2%} |")
+        if method in EVAL_METHODS:
+            paper = THESIS_TABLE_6_1[EVAL_METHODS[method].detector]
+            thesis = f"{paper['recall']:.2%} | {paper['precision']:.2%}"
+        else:
+            thesis = "— | —"
+        lines.append(f"| {method_label(method)} | {result['recall']:.2%} | "
+                     f"{result['precision']:.2%} | {result['candidates']} | {thesis} |")
     return (f"Transparent-candidate detection on {summary['scenes']} seeded scenes "
             f"(seeds {summary['seeds'][0]}–{summary['seeds'][-1]}):\n\n" + "\n".join(lines) + "\n")
 
@@ -272,7 +300,7 @@ def detection_plot(summary: dict, path: Path) -> None:
     for axis, measure in zip(axes, ("recall", "precision")):
         for method in summary["methods"]:
             values = [100 * summary["by_distance"][b][method][measure] for b in bands]
-            axis.plot(range(len(bands)), values, "o-", label=EVAL_METHODS[method].label)
+            axis.plot(range(len(bands)), values, "o-", label=method_label(method))
         for detector, style in (("thesis", "k--"), ("lysenkov", "k:")):
             axis.plot([0, len(bands) - 1], [100 * THESIS_TABLE_6_1[detector][measure]] * 2, style,
                       linewidth=1, label=f"Table 6.1, {detector}")
