@@ -69,3 +69,28 @@ def checked_depth(result: object, shape: tuple[int, int], name: str) -> np.ndarr
     if np.isinf(depth).any() or (depth[np.isfinite(depth)] < 0).any():
         raise MethodError(f"depth completer {name} returned infinite or negative depths")
     return depth.astype(np.float32)
+
+
+def checked_estimates(result: object, shape: tuple[int, int], models: Sequence[PoseModel],
+                      name: str) -> list[ObjectEstimate]:
+    """`result` as a list if every item is an ObjectEstimate of one of `models`, with a
+    finite rigid 4×4 pose and a bool mask of the frame's `shape`."""
+    if not isinstance(result, (list, tuple)):
+        raise MethodError(f"pose estimator {name} returned {type(result).__name__}, not a list")
+    known = {m.name for m in models}
+    for index, estimate in enumerate(result):
+        if not isinstance(estimate, ObjectEstimate):
+            raise MethodError(f"pose estimator {name}: item {index} is "
+                              f"{type(estimate).__name__}, not an ObjectEstimate")
+        pose = np.asarray(estimate.camera_from_object, dtype=float)
+        if pose.shape != (4, 4) or not np.isfinite(pose).all():
+            raise MethodError(f"pose estimator {name}: estimate {index}'s pose is not a finite "
+                              f"4x4 matrix")
+        if estimate.model not in known:
+            raise MethodError(f"pose estimator {name}: estimate {index} names model "
+                              f"{estimate.model!r}, not one of {sorted(known)}")
+        mask = np.asarray(estimate.mask)
+        if mask.shape != tuple(shape) or mask.dtype != bool:
+            raise MethodError(f"pose estimator {name}: estimate {index}'s mask is {mask.dtype} "
+                              f"{mask.shape}, the frame is bool {tuple(shape)}")
+    return list(result)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from perception import DepthCompleter, Detector, depth_errors
+from perception import DepthCompleter, Detector, PoseEstimator, depth_errors
 from perception.depth_completion import inpaint_fill, nearest_fill
 from policies import GraspPolicy, PerceptionGraspPolicy
 from transgrasp.cli import main
@@ -117,3 +117,14 @@ def test_eval_depth_scores_raw_filled_and_plugin_depth_on_the_glass(tmp_path) ->
         glass = summary["methods"][method]["glass"]
         assert 0 < glass["rmse"] < 0.5 and 0 <= glass["delta_1.25"] <= 1
     assert "| inpaint | glass |" in out.with_suffix(".md").read_text()
+
+
+def test_a_plugin_pose_estimator_runs_through_the_pose_experiment(tmp_path) -> None:
+    fit_only = f"{ROOT / 'examples' / 'fit_only_estimator.py'}:make_estimator"
+    assert isinstance(load_method(fit_only), PoseEstimator)
+    out = tmp_path / "pose.json"
+    assert main(["eval", "pose", "--scenes", "1", "--seed-start", "5000", "--objects", "thesis",
+                 "--methods", "ours", fit_only, "--out", str(out)]) == 0
+    methods = json.loads(out.read_text())["methods"]
+    assert methods[fit_only]["detected"] > 0
+    assert methods[fit_only]["position_error_median_m"] < 0.02  # the fit alone is close

@@ -319,7 +319,8 @@ def _add_eval_commands(commands) -> None:
     pose.add_argument("--objects", default="all-glass", choices=["thesis", "all-glass"],
                       help="the models recognition chooses among")
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
-                      choices=["ours", "thesis"])
+                      help="ours, thesis, or your perception.PoseEstimator as FILE.py:factory "
+                           "or module:factory (default: ours thesis)")
     pose.add_argument("--out", type=Path, default=None,
                       help="results JSON (default runs/eval/pose_seeds_<S>[...].json: each "
                            "setting its own log)")

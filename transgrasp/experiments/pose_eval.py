@@ -20,11 +20,13 @@ import numpy as np
 
 from perception import detect, estimate_poses
 from perception.pose import METHODS as POSE_METHODS
+from perception.methods import MethodError, checked_estimates
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
-                                                   glass_in_view, match_to_glass)
+                                                   glass_in_view, match_to_glass, method_stem)
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
+from transgrasp.plugins import is_plugin, load_method
 from transgrasp_env.errors import SceneError
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models
 from transgrasp_env.poses import invert_pose
@@ -47,13 +49,16 @@ class PoseEvalConfig(RunConfig):
         super().__post_init__()
         if self.objects not in MODEL_SETS:
             raise ValueError(f"objects must be one of {tuple(MODEL_SETS)}, got {self.objects!r}")
-        if not self.methods or set(self.methods) - set(POSE_METHODS):
-            raise ValueError(f"methods must be among {POSE_METHODS}, got {self.methods}")
+        if not self.methods or {m for m in self.methods
+                                if m not in POSE_METHODS and not is_plugin(m)}:
+            raise ValueError(f"methods must be among {POSE_METHODS} or a pose estimator's "
+                             f"import path (FILE.py:factory), got {self.methods}")
 
     @property
     def default_stem(self) -> str:
         """The results' file name without its suffix (as `DetectionEvalConfig`'s)."""
-        methods = "" if self.methods == POSE_METHODS else "_" + "_".join(self.methods)
+        methods = ("" if self.methods == POSE_METHODS
+                   else "_" + "_".join(map(method_stem, self.methods)))
         objects = "" if self.objects == "all-glass" else f"_{self.objects}_models"
         return f"pose{self.stem_suffix}{objects}{methods}"
 
@@ -92,6 +97,18 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
     results: dict[str, dict[int, object]] = {}
     for method in config.methods:
         start = time.perf_counter()
+        if is_plugin(method):  # its own detection: its estimates matched by their masks
+            try:
+                estimates = checked_estimates(
+                    load_method(method)(frame.rgb, frame.depth, frame.K, models),
+                    frame.depth.shape, models, method)
+            except MethodError as error:  # the scenes done so far stay in the log
+                raise MethodError(f"scene {seed}: {error}") from error
+            record["detection"][f"{method}_seconds"] = time.perf_counter() - start
+            own = match_to_glass([e.mask for e in estimates], truth.object_ids, glass,
+                                 detection_config.iou_threshold)
+            results[method] = {g: estimates[e] for e, g in own.items()}
+            continue
         estimates = estimate_poses(frame.rgb, frame.depth, frame.K, models, method=method,
                                    detection=detection)
         record["detection"][f"{method}_seconds"] = time.perf_counter() - start
@@ -133,7 +150,7 @@ def is_whole(record: dict, config: PoseEvalConfig) -> bool:
 
 
 def _method_summary(entries: list[dict], method: str) -> dict:
-    detected = [e for e in entries if e["detected"] and method in e["methods"]]
+    detected = [e for e in entries if method in e["methods"]]  # (a plug-in detects itself)
     found = [e["methods"][method] for e in detected]
     errors = np.array([f["position_error"] for f in found])
     tilts = np.array([f["tilt_deg"] for f in found])
