@@ -128,3 +128,35 @@ def test_a_plugin_pose_estimator_runs_through_the_pose_experiment(tmp_path) -> N
     methods = json.loads(out.read_text())["methods"]
     assert methods[fit_only]["detected"] > 0
     assert methods[fit_only]["position_error_median_m"] < 0.02  # the fit alone is close
+
+
+@pytest.mark.slow
+def test_a_plugin_policy_runs_through_table_6_2_and_the_demo(tmp_path) -> None:
+    policy = f"{ROOT / 'examples' / 'first_view_policy.py'}:make_policy"
+    out = tmp_path / "grasp.json"
+    assert main(["eval", "grasp", "--scenes", "1", "--seed-start", "0", "--policy", policy,
+                 "--out", str(out)]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["config"]["policy"] == policy and summary["placements"] == 1
+    assert summary["succeeded"] + sum(summary["failures"].values()) == 1
+    demo = tmp_path / "demo"
+    assert main(["demo", "--seed", "1", "--policy", policy, "--out", str(demo),
+                 "--width", "160", "--height", "120"]) == 0
+    assert json.loads((demo / "summary.json").read_text())["policy"] == policy
+
+
+def test_a_plugin_policy_whose_action_is_malformed_is_named(tmp_path, capsys) -> None:
+    path = tmp_path / "nan_policy.py"
+    path.write_text("import numpy as np\n"
+                    "class NaNPolicy:\n"
+                    "    last_plan = None\n"
+                    "    def reset(self):\n"
+                    "        pass\n"
+                    "    def __call__(self, observation):\n"
+                    "        return np.full(7, np.nan, np.float32)\n"
+                    "def make(target, arm, base_motion):\n"
+                    "    return NaNPolicy()\n")
+    assert main(["eval", "grasp", "--scenes", "1", "--seed-start", "0", "--policy",
+                 f"{path}:make", "--out", str(tmp_path / "grasp.json")]) == 2
+    error = capsys.readouterr().err
+    assert "scene 0" in error and "nan_policy.py:make" in error and "NaN" in error

@@ -177,7 +177,7 @@ def _eval_grasp(args: argparse.Namespace) -> int:
                                                    run_grasp_eval)
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
-                             base_motion=args.base_motion, arm=args.arm)
+                             base_motion=args.base_motion, arm=args.arm, policy=args.policy)
     _run_experiment("grasp", config, run_grasp_eval, markdown_table, args)
     return 0
 
@@ -286,8 +286,9 @@ def _add_frame_commands(commands) -> None:
                       help="the glass object to grasp (default: the nearest)")
     demo.add_argument("--target-range", type=float, nargs=2, default=None, metavar=("NEAR", "FAR"),
                       help="stand the target this far from the robot (m)")
-    demo.add_argument("--policy", default="perception", choices=["perception", "oracle"],
-                      help="grasp what the Kinect saw (default), or plan from true poses")
+    demo.add_argument("--policy", default="perception",
+                      help="perception: grasp what the Kinect saw (default); oracle: plan from "
+                           "true poses; or your policies.GraspPolicy as FILE.py:factory")
     demo.add_argument("--width", type=int, default=640, help="video width (px)")
     demo.add_argument("--height", type=int, default=480, help="video height (px)")
     demo.set_defaults(run=_demo)
@@ -350,6 +351,9 @@ def _add_eval_commands(commands) -> None:
                        help="let the base drive round the table (default: the thesis's fixed base)")
     grasp.add_argument("--arm", default="right", choices=["right", "left", "auto"],
                        help="the arm that grasps ('auto': whichever reaches)")
+    grasp.add_argument("--policy", default="", metavar="FILE.py:factory",
+                       help="your policies.GraspPolicy in place of the perception policy "
+                            "(its factory is called with target=, arm=, base_motion=)")
     grasp.add_argument("--out", type=Path, default=None,
                        help="results JSON (default runs/eval/grasp_<poses>[_left_arm|_either_arm]"
                             "[_base_motion]_seeds_<S>.json: each setting its own log to resume)")

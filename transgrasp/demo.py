@@ -25,6 +25,7 @@ import numpy as np
 
 from perception import overlay_picture, pose_picture
 from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
+from transgrasp.plugins import is_plugin, load_factory
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.sensors.preview import depth_picture
 
@@ -108,8 +109,9 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
     `target` (a glass object's name) with `target_range` (m from the robot) stands that
     object there: `target="beaker_250ml", target_range=(1.0, 1.2), base_motion=True` makes
     the robot drive round the table for it."""
-    if policy not in POLICIES:
-        raise ValueError(f"policy must be one of {POLICIES}, got {policy!r}")
+    if policy not in POLICIES and not is_plugin(policy):
+        raise ValueError(f"policy must be one of {POLICIES} or a grasp policy's import path "
+                         f"(FILE.py:factory), got {policy!r}")
     if target_range is not None and target == "nearest":
         raise ValueError("target_range needs a target object's name, not 'nearest'")
     out = Path(out)
@@ -122,6 +124,10 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
                    arm=arm, base_motion=base_motion)
     perception = PerceptionGraspPolicy(target=target, arm=arm, base_motion=base_motion)
     oracle = OracleGraspPolicy(arm=arm, base_motion=base_motion)
+    plugin = (load_factory(policy)(target=target, arm=arm, base_motion=base_motion)
+              if is_plugin(policy) else None)
+    if plugin is not None:
+        plugin.reset()
     video, grasp, drives, action = [], None, 0, None
     try:
         observation, info = env.reset(seed=seed, options={"record_frames": True})
@@ -130,6 +136,8 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
             action = perception(observation)  # the oracle's episodes show what perception saw
             if policy == "oracle":
                 action = oracle(observation, info)
+            elif plugin is not None:
+                action = plugin(observation)
             panels = _panels(observation, perception, width, height - height // 2)
             if action is None:
                 break

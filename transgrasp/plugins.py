@@ -28,6 +28,18 @@ def is_plugin(spec: str) -> bool:
 @cache
 def load_method(spec: str):
     """The method `spec` names (see the module's docstring), made once per process."""
+    factory = load_factory(spec)
+    try:
+        return factory()
+    except Exception as error:
+        raise PluginError(f"{spec!r}: the factory failed: {type(error).__name__}: "
+                          f"{error}") from error
+
+
+@cache
+def load_factory(spec: str):
+    """The factory `spec` names, not called (a grasp policy's is called per episode with the
+    task: `factory(target=..., arm=..., base_motion=...)`)."""
     where, _, name = spec.rpartition(":")
     if not where or not name:
         raise PluginError(f"a method path is MODULE:FACTORY or FILE.py:FACTORY, got {spec!r}")
@@ -50,8 +62,4 @@ def load_method(spec: str):
     factory = getattr(module, name, None)
     if not callable(factory):
         raise PluginError(f"{spec!r}: {where} has no callable {name!r}")
-    try:
-        return factory()
-    except Exception as error:
-        raise PluginError(f"{spec!r}: the factory failed: {type(error).__name__}: "
-                          f"{error}") from error
+    return factory

@@ -24,11 +24,14 @@ import gymnasium as gym
 import numpy as np
 
 from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
+from perception.methods import MethodError
 from transgrasp_env.control import PlanFailure
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
+from transgrasp.experiments.detection_eval import method_stem
 from transgrasp.experiments.workers import Workers
-from transgrasp_env.envs import PR2_GLASS_GRASP_ID
+from transgrasp.plugins import is_plugin, load_factory
+from transgrasp_env.envs import PR2_GLASS_GRASP_ID, InvalidAction
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
 
 TARGETS = ("beaker_250ml", "graduated_cylinder_100ml", "test_tube_16x150")
@@ -37,7 +40,7 @@ BANDS = {"near": (0.35, 0.5), "middle": (0.5, 0.9), "far": (0.9, 1.2)}  # m; nea
 OTHERS = {"near": (0.45, 0.8), "middle": (0.45, 1.0), "far": (0.6, 1.2)}  # the other objects
 THESIS_TABLE_6_2 = {"near": 0.8732, "middle": 0.2865, "far": 0.0}
 CAUSES = ("not_detected", "misrecognised", "unreachable", "blocked", "collision", "missed",
-          "slipped", "broken", "knocked_over")
+          "slipped", "broken", "knocked_over", "no_action")  # no_action: a plug-in's own reason
 POSES = ("perceived", "truth")
 ARMS = ("right", "left", "auto")
 
@@ -51,9 +54,14 @@ class GraspEvalConfig(RunConfig):
     poses: str = "perceived"
     base_motion: bool = False  # the thesis's fixed base, or drive round the table
     arm: str = "right"  # "right", "left", or "auto" (whichever reaches)
+    policy: str = ""  # a `policies.GraspPolicy`'s import path (FILE.py:factory) in place of
+    # the perception policy (with poses "perceived": it sees the rgbd observation)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.policy and (not is_plugin(self.policy) or self.poses != "perceived"):
+            raise ValueError(f"policy must be an import path (FILE.py:factory) with poses "
+                             f"'perceived', got {self.policy!r} with {self.poses!r}")
         if self.poses not in POSES:
             raise ValueError(f"poses must be one of {POSES}, got {self.poses!r}")
         if self.arm not in ARMS:
@@ -65,7 +73,8 @@ class GraspEvalConfig(RunConfig):
         so that a run resumes only its own log."""
         arm = {"right": "", "left": "_left_arm", "auto": "_either_arm"}[self.arm]
         moving = "_base_motion" if self.base_motion else ""
-        return f"grasp_{self.poses}{arm}{moving}{self.stem_suffix}"
+        policy = f"_{method_stem(self.policy)}" if self.policy else ""
+        return f"grasp_{self.poses}{policy}{arm}{moving}{self.stem_suffix}"
 
     @property
     def setting(self) -> str:
@@ -120,7 +129,11 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     truth = np.asarray(info["object_poses"][index])
     record = {"seed": seed, "object": target, "band": band, "scene_seed": info["scene_seed"],
               "distance": round(float(np.hypot(*truth[:2, 3])), 4)}
-    if config.poses == "truth":
+    if config.policy:
+        policy = load_factory(config.policy)(target=target, arm=config.arm,
+                                             base_motion=config.base_motion)
+        policy.reset()
+    elif config.poses == "truth":
         policy = OracleGraspPolicy(arm=config.arm, base_motion=config.base_motion)
     else:
         policy = PerceptionGraspPolicy(target=target, arm=config.arm,
@@ -132,7 +145,12 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
                                                     record, owners)
         if action is None:
             break
-        observation, reward, terminated, truncated, info = env.step(action)
+        try:
+            observation, reward, terminated, truncated, info = env.step(action)
+        except InvalidAction as error:
+            if not config.policy:
+                raise
+            raise MethodError(f"scene {seed}: policy {config.policy}: {error}") from error
         grasp = info["grasp"]
         if grasp["stage"] != "drove":
             break
@@ -164,6 +182,10 @@ def choose_action(policy, observation: dict, info: dict, index: int, truth: np.n
     at is the target (`owners`: that, for every object perceived in the episode so far — the
     policy may aim at one an earlier view saw). Notes what perception saw (the last view's)
     in `record`."""
+    if not isinstance(policy, (OracleGraspPolicy, PerceptionGraspPolicy)):  # a plug-in
+        action = policy(observation)
+        reason = getattr(getattr(policy, "last_plan", None), "reason", "")
+        return action, reason if reason in CAUSES else "no_action", True
     if isinstance(policy, OracleGraspPolicy):
         action = policy(observation, info)
         plan = policy.last_plan
