@@ -166,9 +166,28 @@ def _eval_detection(args: argparse.Namespace) -> int:
 def _eval_pose(args: argparse.Namespace) -> int:
     from transgrasp.experiments.pose_eval import PoseEvalConfig, markdown_table, run_pose_eval
 
+    if args.bop is not None:
+        return _eval_pose_bop(args)
     config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                             objects=args.objects, methods=tuple(args.methods))
     _run_experiment("pose", config, run_pose_eval, markdown_table, args)
+    return 0
+
+
+def _eval_pose_bop(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp.experiments.bop_eval import BopEvalConfig, markdown_table, run_bop_eval
+
+    config = BopEvalConfig(bop=str(args.bop), methods=tuple(args.methods))
+    out = args.out or Path(f"runs/eval/pose_bop_{args.bop.resolve().name}.json")
+    workers = _workers(args)
+    with tqdm(total=len(config.scene_ids), desc="pose eval (BOP)", unit="scene") as bar:
+        summary = run_bop_eval(config, out, progress=bar.update, workers=workers,
+                               restart=args.restart)
+    print(markdown_table(summary))
+    print(f"wrote {out} and the BOP19 results "
+          f"{', '.join(m['results'] for m in summary['methods'].values())} beside it")
     return 0
 
 
@@ -322,6 +341,9 @@ def _add_eval_commands(commands) -> None:
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
                       help="ours, thesis, or your perception.PoseEstimator as FILE.py:factory "
                            "or module:factory (default: ours thesis)")
+    pose.add_argument("--bop", type=Path, default=None, metavar="DIR",
+                      help="run on a BOP-format set instead (ours from `transgrasp dataset`, "
+                           "or another): BOP19 results CSVs, AR_MSSD / AR_MSPD, 2 cm recall")
     pose.add_argument("--out", type=Path, default=None,
                       help="results JSON (default runs/eval/pose_seeds_<S>[...].json: each "
                            "setting its own log)")

@@ -182,10 +182,12 @@ def choose_action(policy, observation: dict, info: dict, index: int, truth: np.n
     at is the target (`owners`: that, for every object perceived in the episode so far — the
     policy may aim at one an earlier view saw). Notes what perception saw (the last view's)
     in `record`."""
-    if not isinstance(policy, (OracleGraspPolicy, PerceptionGraspPolicy)):  # a plug-in
-        action = policy(observation)
+    if not isinstance(policy, OracleGraspPolicy) and not hasattr(policy, "last_perception"):
+        action = policy(observation)  # a plug-in: what it saw and aimed at is its own
+        if action is not None:
+            return action, None, True
         reason = getattr(getattr(policy, "last_plan", None), "reason", "")
-        return action, reason if reason in CAUSES else "no_action", True
+        return None, reason if reason in CAUSES else "no_action", True
     if isinstance(policy, OracleGraspPolicy):
         action = policy(observation, info)
         plan = policy.last_plan
