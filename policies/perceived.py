@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from perception import ObjectEstimate, PoseModel, detect, estimate_poses
+from perception import DepthCompleter, ObjectEstimate, PoseModel, detect, estimate_poses
+from perception.methods import checked_depth
 from perception.detection import Detection, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import (MAX_OBSTACLES, Choice, GraspPlan, GraspPlanner, Obstacle,
@@ -134,11 +135,16 @@ class PerceptionGraspPolicy:
 
     def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
                  method: str = "ours", arm: str = "right", base_motion: bool = False,
-                 config: PerceivedPolicyConfig | None = None) -> None:
+                 config: PerceivedPolicyConfig | None = None,
+                 completer: DepthCompleter | None = None) -> None:
         if config is not None and not isinstance(config, PerceivedPolicyConfig):
             raise TypeError(f"config must be a PerceivedPolicyConfig, got "
                             f"{type(config).__name__}")
         self.config = config or PerceivedPolicyConfig()
+        if completer is not None and not callable(completer):
+            raise TypeError(f"completer must be a perception.DepthCompleter, got "
+                            f"{type(completer).__name__}")
+        self.completer = completer  # where given, obstacles come from the completed depth
         if not isinstance(target, str) or not target:
             raise ValueError(f"target must be 'nearest' or a model name, got {target!r}")
         self.models = tuple(m if isinstance(m, PoseModel) else glass_pose_models([m])[0]
@@ -222,7 +228,9 @@ class PerceptionGraspPolicy:
         for estimate in estimates:
             accounted |= estimate.mask
         accounted = _grown(accounted, self.config.exclusion_px)
-        clutter = occupied_cylinders(depth, K, plane, accounted)
+        seen = depth if self.completer is None else checked_depth(
+            self.completer(rgb, depth, K), depth.shape, "the policy's completer")
+        clutter = occupied_cylinders(seen, K, plane, accounted)
         obstacles = tuple(_to_world(c, world_from_camera) for c in clutter)
         table, back_seen = perceived_table(plane, world_from_camera, K, depth.shape,
                                            world_from_base, self.config)

@@ -33,6 +33,7 @@ def test_a_small_run_writes_json_and_markdown_and_resumes(tmp_path) -> None:
     assert len(log.read_text().splitlines()) == 3  # the first scene was not run again
     assert summary["seeds"] == [5000, 5001]
     on_disk = json.loads(out.read_text())
+    assert on_disk["machine"]["cores"] >= 1 and on_disk["code"][0].startswith("transgrasp")
     for method in ("thesis", "lysenkov"):
         result = on_disk["methods"][method]
         assert result["candidates"] == result["correct"] + result["on_opaque_objects"] + result["elsewhere"]

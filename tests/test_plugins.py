@@ -160,3 +160,31 @@ def test_a_plugin_policy_whose_action_is_malformed_is_named(tmp_path, capsys) ->
                  f"{path}:make", "--out", str(tmp_path / "grasp.json")]) == 2
     error = capsys.readouterr().err
     assert "scene 0" in error and "nan_policy.py:make" in error and "NaN" in error
+
+
+def test_the_perception_policy_reads_obstacles_from_completed_depth() -> None:
+    """Given a completer, the policy still finds and recognises glass in the raw depth (its
+    holes), but reads the other things on the table from the completed depth: filled holes
+    are no obstacles any more."""
+    import gymnasium as gym
+
+    from transgrasp_env import PR2_GLASS_GRASP_ID
+
+    env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="rgbd", control_mode="grasp_pose",
+                   width=320, height=240)
+    observation, _ = env.reset(seed=3)
+    env.close()
+    calls = []
+
+    def counted(rgb, depth, K):
+        calls.append(depth.shape)
+        return nearest_fill(rgb, depth, K)
+
+    raw = PerceptionGraspPolicy(models=["beaker_250ml"]).perceive(observation)
+    filled = PerceptionGraspPolicy(models=["beaker_250ml"],
+                                   completer=counted).perceive(observation)
+    assert calls == [(240, 320)]
+    assert [o.model for o in filled.objects] == [o.model for o in raw.objects]
+    assert len(filled.obstacles) < len(raw.obstacles)
+    with pytest.raises(TypeError, match="DepthCompleter"):
+        PerceptionGraspPolicy(completer="nearest")

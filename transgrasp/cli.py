@@ -196,7 +196,8 @@ def _eval_grasp(args: argparse.Namespace) -> int:
                                                    run_grasp_eval)
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
-                             base_motion=args.base_motion, arm=args.arm, policy=args.policy)
+                             base_motion=args.base_motion, arm=args.arm, policy=args.policy,
+                             completer=args.completer)
     _run_experiment("grasp", config, run_grasp_eval, markdown_table, args)
     return 0
 
@@ -230,6 +231,13 @@ def _dataset(args: argparse.Namespace) -> int:
                                  workers=workers, restart=args.restart)
     print(f"wrote {len(manifest['scene_ids'])} scenes, {manifest['images']} images in the BOP "
           f"format to {args.out} (README.md there says what each folder holds; rerun to resume)")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from transgrasp.compare import compare
+
+    print(compare(args.cards), end="")
     return 0
 
 
@@ -272,6 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_frame_commands(commands)
     _add_eval_commands(commands)
     _add_dataset_command(commands)
+    compare = commands.add_parser(
+        "compare", help="results cards (an experiment's summary JSON) side by side")
+    compare.add_argument("cards", nargs="+", type=Path, metavar="CARD")
+    compare.set_defaults(run=_compare)
     return parser
 
 
@@ -373,6 +385,9 @@ def _add_eval_commands(commands) -> None:
                        help="let the base drive round the table (default: the thesis's fixed base)")
     grasp.add_argument("--arm", default="right", choices=["right", "left", "auto"],
                        help="the arm that grasps ('auto': whichever reaches)")
+    grasp.add_argument("--completer", default="", metavar="NAME|FILE.py:factory",
+                       help="the perception policy plans round obstacles read from depth "
+                            "completed by this (nearest, inpaint, or your DepthCompleter)")
     grasp.add_argument("--policy", default="", metavar="FILE.py:factory",
                        help="your policies.GraspPolicy in place of the perception policy "
                             "(its factory is called with target=, arm=, base_motion=)")

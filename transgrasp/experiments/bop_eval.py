@@ -32,6 +32,7 @@ from transgrasp.experiments.detection_eval import method_stem
 from transgrasp.experiments.results_log import run_resumable
 from transgrasp.experiments.results_log import write_results as write_summary
 from transgrasp.experiments.workers import Workers
+from transgrasp.machine import machine
 from transgrasp.plugins import is_plugin, load_method
 
 MIN_VISIBLE = 0.1  # BOP: instances visible less than this are not scored
@@ -256,6 +257,7 @@ def run_bop_eval(config: BopEvalConfig, out: Path, progress=None, workers=None,
     summary = {"experiment": "pose estimation on a BOP set (BOP19 results, MSSD, MSPD)",
                "bop": settings["bop"], "split": config.split,
                "instances": next(iter(methods.values()))["instances"], "methods": methods,
-               "scenes": len(run.records), "config": settings, "code": run.codes}
+               "scenes": len(run.records), "config": settings, "code": run.codes,
+               "machine": machine()}
     write_summary(out, summary, markdown_table(summary))
     return summary

@@ -24,13 +24,14 @@ import gymnasium as gym
 import numpy as np
 
 from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
+from perception.depth_completion import COMPLETERS
 from perception.methods import MethodError
 from transgrasp_env.control import PlanFailure
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.detection_eval import method_stem
 from transgrasp.experiments.workers import Workers
-from transgrasp.plugins import is_plugin, load_factory
+from transgrasp.plugins import is_plugin, load_factory, load_method
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID, InvalidAction
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
 
@@ -56,9 +57,15 @@ class GraspEvalConfig(RunConfig):
     arm: str = "right"  # "right", "left", or "auto" (whichever reaches)
     policy: str = ""  # a `policies.GraspPolicy`'s import path (FILE.py:factory) in place of
     # the perception policy (with poses "perceived": it sees the rgbd observation)
+    completer: str = ""  # the perception policy's obstacles from depth completed by this
+    # (raw, nearest, inpaint, or a DepthCompleter's import path)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.completer and (self.poses != "perceived" or self.policy or (
+                self.completer not in COMPLETERS and not is_plugin(self.completer))):
+            raise ValueError(f"completer must be one of {tuple(COMPLETERS)} or an import path, "
+                             f"for the perception policy; got {self.completer!r}")
         if self.policy and (not is_plugin(self.policy) or self.poses != "perceived"):
             raise ValueError(f"policy must be an import path (FILE.py:factory) with poses "
                              f"'perceived', got {self.policy!r} with {self.poses!r}")
@@ -74,6 +81,7 @@ class GraspEvalConfig(RunConfig):
         arm = {"right": "", "left": "_left_arm", "auto": "_either_arm"}[self.arm]
         moving = "_base_motion" if self.base_motion else ""
         policy = f"_{method_stem(self.policy)}" if self.policy else ""
+        policy += f"_completed_{method_stem(self.completer)}" if self.completer else ""
         return f"grasp_{self.poses}{policy}{arm}{moving}{self.stem_suffix}"
 
     @property
@@ -136,8 +144,11 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     elif config.poses == "truth":
         policy = OracleGraspPolicy(arm=config.arm, base_motion=config.base_motion)
     else:
+        completer = None
+        if config.completer:
+            completer = COMPLETERS.get(config.completer) or load_method(config.completer)
         policy = PerceptionGraspPolicy(target=target, arm=config.arm,
-                                       base_motion=config.base_motion)
+                                       base_motion=config.base_motion, completer=completer)
     drives, contacts = 0, 0
     owners: dict[int, bool] = {}  # whether each object perceived this episode is the target
     for _ in range(MAX_ACTIONS):

@@ -17,6 +17,7 @@ from functools import partial
 from pathlib import Path
 
 from transgrasp.experiments.workers import Workers, map_seeds
+from transgrasp.machine import machine
 from transgrasp.version import code_version
 from transgrasp_env.errors import TransGraspError
 
@@ -210,7 +211,7 @@ def run_experiment(config, out: Path, evaluate: Callable, is_whole: Callable,
     run = run_resumable(out, seeds, partial(evaluate, config=config), run_settings(config),
                         partial(is_whole, config=config), progress=progress, workers=workers,
                         restart=restart)
-    summary = {**summarise(run.records, config), "code": run.codes}
+    summary = {**summarise(run.records, config), "code": run.codes, "machine": machine()}
     write_results(out, summary, markdown(summary))
     return summary, run.records
 
