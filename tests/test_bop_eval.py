@@ -79,6 +79,7 @@ def test_a_turn_about_the_axis_of_a_solid_of_revolution_costs_nothing() -> None:
     assert len(MSSD_THRESHOLDS) == 10
 
 
+@pytest.mark.slow
 def test_eval_pose_on_a_bop_set_writes_results_the_toolkit_accepts(bop_set, tmp_path) -> None:
     out = tmp_path / "pose_bop.json"
     assert main(["eval", "pose", "--bop", str(bop_set), "--methods", "ours",

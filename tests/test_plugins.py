@@ -105,6 +105,7 @@ def test_the_baselines_fill_a_hole_between_two_depths() -> None:
         assert np.array_equal(filled[~np.isnan(holed)], depth[~np.isnan(holed)])
 
 
+@pytest.mark.slow
 def test_eval_depth_scores_raw_filled_and_plugin_depth_on_the_glass(tmp_path) -> None:
     out = tmp_path / "depth.json"
     assert main(["eval", "depth", "--scenes", "1", "--seed-start", "5000", "--methods", "raw",
@@ -119,6 +120,7 @@ def test_eval_depth_scores_raw_filled_and_plugin_depth_on_the_glass(tmp_path) ->
     assert "| inpaint | glass |" in out.with_suffix(".md").read_text()
 
 
+@pytest.mark.slow
 def test_a_plugin_pose_estimator_runs_through_the_pose_experiment(tmp_path) -> None:
     fit_only = f"{ROOT / 'examples' / 'fit_only_estimator.py'}:make_estimator"
     assert isinstance(load_method(fit_only), PoseEstimator)

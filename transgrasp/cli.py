@@ -253,6 +253,23 @@ def _add_worker_arguments(parser: argparse.ArgumentParser) -> None:
                              "instance (pip install 'transgrasp[ray]')")
 
 
+def _add_output_arguments(parser: argparse.ArgumentParser, run, out_help: str) -> None:
+    """An experiment's --out (its results JSON), --restart and workers, and what runs it."""
+    parser.add_argument("--out", type=Path, default=None, help=out_help)
+    _add_worker_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _add_run_arguments(parser: argparse.ArgumentParser, seed_start: int,
+                       size: bool = True) -> None:
+    """--scenes and --seed-start of an experiment (and its frames' --width and --height)."""
+    parser.add_argument("--scenes", type=int, default=60)
+    parser.add_argument("--seed-start", type=int, default=seed_start)
+    if size:
+        parser.add_argument("--width", type=int, default=640)
+        parser.add_argument("--height", type=int, default=480)
+
+
 def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
@@ -330,24 +347,18 @@ def _add_eval_commands(commands) -> None:
     evaluate = commands.add_parser("eval", help="headless experiments behind the thesis's tables")
     experiments = evaluate.add_subparsers(dest="experiment", required=True)
     detection = experiments.add_parser("detection", help="Table 6.1: recall and precision")
-    detection.add_argument("--scenes", type=int, default=60)
-    detection.add_argument("--seed-start", type=int, default=1000)
-    detection.add_argument("--out", type=Path, default=None,
-                           help="results JSON (default runs/eval/detection_seeds_<S>"
-                                "[_<methods>][_<W>x<H>].json: each setting its own log)")
+    _add_run_arguments(detection, 1000)
     detection.add_argument("--methods", nargs="+", default=None,
                            help="thesis_as_written (the thesis's recipe as published), thesis "
                                 "(ours, model-free), thesis_models (ours, given the glass "
                                 "objects' models), lysenkov (default: all four), or your "
                                 "perception.Detector as FILE.py:factory or module:factory")
-    detection.add_argument("--width", type=int, default=640)
-    detection.add_argument("--height", type=int, default=480)
-    _add_worker_arguments(detection)
-    detection.set_defaults(run=_eval_detection)
+    _add_output_arguments(detection, _eval_detection, "results JSON (default runs/eval/"
+                          "detection_seeds_<S>[_<methods>][_<W>x<H>].json: each setting its "
+                          "own log)")
     pose = experiments.add_parser(
         "pose", help="thesis ch. 4: recognition and pose of the glass objects vs ground truth")
-    pose.add_argument("--scenes", type=int, default=60)
-    pose.add_argument("--seed-start", type=int, default=1000)
+    _add_run_arguments(pose, 1000, size=False)
     pose.add_argument("--objects", default="all-glass", choices=["thesis", "all-glass"],
                       help="the models recognition chooses among")
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
@@ -356,24 +367,16 @@ def _add_eval_commands(commands) -> None:
     pose.add_argument("--bop", type=Path, default=None, metavar="DIR",
                       help="run on a BOP-format set instead (ours from `transgrasp dataset`, "
                            "or another): BOP19 results CSVs, AR_MSSD / AR_MSPD, 2 cm recall")
-    pose.add_argument("--out", type=Path, default=None,
-                      help="results JSON (default runs/eval/pose_seeds_<S>[...].json: each "
-                           "setting its own log)")
-    _add_worker_arguments(pose)
-    pose.set_defaults(run=_eval_pose)
+    _add_output_arguments(pose, _eval_pose, "results JSON (default "
+                          "runs/eval/pose_seeds_<S>[...].json: each setting its own log)")
     depth = experiments.add_parser(
         "depth", help="depth completion of glass against the ideal depth (TransCG's metrics)")
-    depth.add_argument("--scenes", type=int, default=60)
-    depth.add_argument("--seed-start", type=int, default=1000)
+    _add_run_arguments(depth, 1000)
     depth.add_argument("--methods", nargs="+", default=["raw", "nearest", "inpaint"],
                        help="raw (the Kinect's depth), nearest, inpaint, or your "
                             "perception.DepthCompleter as FILE.py:factory or module:factory")
-    depth.add_argument("--width", type=int, default=640)
-    depth.add_argument("--height", type=int, default=480)
-    depth.add_argument("--out", type=Path, default=None,
-                       help="results JSON (default runs/eval/depth_seeds_<S>[...].json)")
-    _add_worker_arguments(depth)
-    depth.set_defaults(run=_eval_depth)
+    _add_output_arguments(depth, _eval_depth,
+                          "results JSON (default runs/eval/depth_seeds_<S>[...].json)")
     grasp = experiments.add_parser(
         "grasp", help="Table 6.2: grasp success of the recognised object, by distance")
     grasp.add_argument("--poses", default="perceived", choices=["perceived", "truth"],
@@ -391,11 +394,9 @@ def _add_eval_commands(commands) -> None:
     grasp.add_argument("--policy", default="", metavar="FILE.py:factory",
                        help="your policies.GraspPolicy in place of the perception policy "
                             "(its factory is called with target=, arm=, base_motion=)")
-    grasp.add_argument("--out", type=Path, default=None,
-                       help="results JSON (default runs/eval/grasp_<poses>[_left_arm|_either_arm]"
-                            "[_base_motion]_seeds_<S>.json: each setting its own log to resume)")
-    _add_worker_arguments(grasp)
-    grasp.set_defaults(run=_eval_grasp)
+    _add_output_arguments(grasp, _eval_grasp, "results JSON (default runs/eval/grasp_<poses>"
+                          "[_left_arm|_either_arm][_base_motion]_seeds_<S>.json: each setting "
+                          "its own log to resume)")
 
 
 def _add_dataset_command(commands) -> None:

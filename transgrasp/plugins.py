@@ -10,9 +10,12 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
+from perception.methods import MethodError
 from transgrasp_env.errors import TransGraspError
 
 
@@ -63,3 +66,13 @@ def load_factory(spec: str):
     if not callable(factory):
         raise PluginError(f"{spec!r}: {where} has no callable {name!r}")
     return factory
+
+
+@contextmanager
+def in_scene(where: str) -> Iterator[None]:
+    """A method's malformed result raised inside, named with `where` (e.g. "scene 5001"):
+    the run stops, and the scenes logged before it stay."""
+    try:
+        yield
+    except MethodError as error:
+        raise MethodError(f"{where}: {error}") from error

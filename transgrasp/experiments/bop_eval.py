@@ -24,7 +24,7 @@ import numpy as np
 import trimesh
 
 from perception import estimate_poses
-from perception.methods import MethodError, checked_estimates
+from perception.methods import checked_estimates
 from perception.pose_metrics import (MSPD_THRESHOLDS, MSSD_THRESHOLDS, mspd, mssd,
                                      recall_curve, symmetries)
 from perception.pose_model import PoseModel
@@ -33,7 +33,7 @@ from transgrasp.experiments.results_log import run_resumable
 from transgrasp.experiments.results_log import write_results as write_summary
 from transgrasp.experiments.workers import Workers
 from transgrasp.machine import machine
-from transgrasp.plugins import is_plugin, load_method
+from transgrasp.plugins import in_scene, is_plugin, load_method
 
 MIN_VISIBLE = 0.1  # BOP: instances visible less than this are not scored
 LYSENKOV_MM = 20.0
@@ -122,12 +122,10 @@ def evaluate_scene(scene_id: int, config: BopEvalConfig) -> dict:
         for method in config.methods:
             start = time.perf_counter()
             if is_plugin(method):
-                try:
+                with in_scene(f"scene {scene_id} image {im_id}"):
                     found = checked_estimates(load_method(method)(rgb, depth, K,
                                                                   tuple(models.values())),
                                               depth.shape, tuple(models.values()), method)
-                except MethodError as error:
-                    raise MethodError(f"scene {scene_id} image {im_id}: {error}") from error
             else:
                 found = estimate_poses(rgb, depth, K, tuple(models.values()), method=method)
             entry["time"][method] = time.perf_counter() - start

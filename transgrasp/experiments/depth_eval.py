@@ -20,12 +20,12 @@ import numpy as np
 
 from perception.depth_completion import COMPLETERS
 from perception.depth_metrics import THRESHOLDS, depth_errors
-from perception.methods import MethodError, checked_depth
+from perception.methods import checked_depth
 from transgrasp.experiments.detection_eval import DetectionEvalConfig, eval_frame, method_stem
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
-from transgrasp.plugins import is_plugin, load_method
+from transgrasp.plugins import in_scene, is_plugin, load_method
 from transgrasp_env.errors import SceneError
 
 REGIONS = ("glass", "all")  # the pixels scored: inside the glass objects, or every valid one
@@ -74,10 +74,8 @@ def evaluate_scene(seed: int, config: DepthEvalConfig) -> dict:
               "glass_pixels": int(glass.sum()), "methods": {}}
     for method in config.methods:
         start = time.perf_counter()
-        try:
+        with in_scene(f"scene {seed}"):
             completed = complete(method, frame.rgb, frame.depth, frame.K)
-        except MethodError as error:  # the scenes done so far stay in the log
-            raise MethodError(f"scene {seed}: {error}") from error
         record["methods"][method] = {
             "glass": depth_errors(completed, truth.ideal_depth, glass),
             "all": depth_errors(completed, truth.ideal_depth),

@@ -21,13 +21,13 @@ import numpy as np
 
 from perception import PoseModel
 from perception.detection import Detection, DetectionConfig, detect
-from perception.methods import MethodError, checked_detection
+from perception.methods import checked_detection
 from transgrasp_env.errors import SceneError
 from transgrasp.experiments.placement import placement_range
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
-from transgrasp.plugins import is_plugin, load_method
+from transgrasp.plugins import in_scene, is_plugin, load_method
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models, list_objects
 from transgrasp_env.scene import build_scene
 from transgrasp_env.sensors import KinectFrame, KinectSensor
@@ -226,10 +226,8 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
               "hole_fraction": float(np.isnan(frame.depth).mean()), "methods": {}}
     for method in config.methods:
         start = time.perf_counter()
-        try:
+        with in_scene(f"scene {seed}"):
             detection = run_method(method, frame.rgb, frame.depth, frame.K)
-        except MethodError as error:  # the scenes done so far stay in the log
-            raise MethodError(f"scene {seed}: {error}") from error
         counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
                                   glass, opaque, config.iou_threshold)
         counts["seconds"] = time.perf_counter() - start

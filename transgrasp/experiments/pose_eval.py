@@ -20,13 +20,13 @@ import numpy as np
 
 from perception import detect, estimate_poses
 from perception.pose import METHODS as POSE_METHODS
-from perception.methods import MethodError, checked_estimates
+from perception.methods import checked_estimates
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
                                                    glass_in_view, match_to_glass, method_stem)
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
-from transgrasp.plugins import is_plugin, load_method
+from transgrasp.plugins import in_scene, is_plugin, load_method
 from transgrasp_env.errors import SceneError
 from transgrasp_env.objects import THESIS_OBJECTS, glass_pose_models
 from transgrasp_env.poses import invert_pose
@@ -98,12 +98,10 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
     for method in config.methods:
         start = time.perf_counter()
         if is_plugin(method):  # its own detection: its estimates matched by their masks
-            try:
+            with in_scene(f"scene {seed}"):
                 estimates = checked_estimates(
                     load_method(method)(frame.rgb, frame.depth, frame.K, models),
                     frame.depth.shape, models, method)
-            except MethodError as error:  # the scenes done so far stay in the log
-                raise MethodError(f"scene {seed}: {error}") from error
             record["detection"][f"{method}_seconds"] = time.perf_counter() - start
             own = match_to_glass([e.mask for e in estimates], truth.object_ids, glass,
                                  detection_config.iou_threshold)
