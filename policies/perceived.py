@@ -22,7 +22,7 @@ from perception.methods import checked_depth
 from perception.detection import Detection, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import (MAX_OBSTACLES, Choice, GraspPlan, GraspPlanner, Obstacle,
-                                    PlanFailure, base_front, path_length)
+                                    PlanFailure, arms_for, base_front, path_length)
 from transgrasp_env.envs import grasp_pose_action
 from transgrasp_env.objects import THESIS_OBJECTS, Grasp, glass_pose_models, load_object
 from transgrasp_env.scene import PlacedObject, Table
@@ -152,7 +152,7 @@ class PerceptionGraspPolicy:
         if target != "nearest" and target not in {m.name for m in self.models}:
             raise ValueError(f"target {target!r} is not among the models "
                              f"{[m.name for m in self.models]}")
-        GraspPlanner(Table(), arm)  # checks the arm
+        arms_for(arm)  # a clear error for an unknown arm setting
         self.target, self.method, self.arm, self.base_motion = target, method, arm, base_motion
         self.last_perception: Perception | None = None
         self.last_target: PerceivedObject | None = None  # the object it chose to grasp

@@ -10,11 +10,11 @@ from transgrasp_env.control.grasp_sequence import GraspOutcome, GraspSequence, S
 from transgrasp_env.control.grasp_success import GraspEvaluation, evaluate
 from transgrasp_env.control.gripper import Gripper
 from transgrasp_env.control.ik import ArmIK, IKSolution
-from transgrasp_env.control.stand_choice import Choice
+from transgrasp_env.control.stand_choice import Choice, arms_for
 from transgrasp_env.pr2.head import look_at
 
 __all__ = ["EDGES", "MAX_OBSTACLES", "ArmIK", "BaseDrive", "Choice", "GraspEvaluation",
            "GraspOutcome", "GraspPlan", "GraspPlanner", "GraspSequence", "Gripper", "IKSolution",
-           "Obstacle", "PlanFailure", "Stage", "Stand", "along_limit", "base_front",
+           "Obstacle", "PlanFailure", "Stage", "Stand", "along_limit", "arms_for", "base_front",
            "drive_path", "evaluate", "look_at", "path_length", "plan_grasp", "run_grasp",
            "stand_at", "standing_poses"]

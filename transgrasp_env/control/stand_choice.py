@@ -46,6 +46,8 @@ def base_xy_yaw(base_pose: np.ndarray) -> tuple[float, float, float]:
 
 
 def arms_for(arm: str) -> tuple[Side, ...]:
+    """The arms an `arm` setting may use ("right", "left", or "auto": both); ValueError for
+    any other."""
     if arm == "auto":
         return ARMS
     if arm not in ARMS:
