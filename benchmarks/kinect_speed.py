@@ -1,11 +1,13 @@
 """Head-Kinect frames per second: the full sensor model beside the raw renderer, same run.
 
-Run: python benchmarks/kinect_speed.py [--frames N] [--width W --height H]
+Run: python benchmarks/kinect_speed.py [--frames N] [--width W --height H] [--raytraced]
 Prints a markdown table. "raw renderer" is what a user gets from mujoco.Renderer for an
 rgb image and a depth image of the same camera; "TransGrasp Kinect" is rgb + depth + ground
 truth (geom and object ids, ideal depth, depth behind glass) through the full depth model.
 Targets (issue 3): >= 25 frames/s at 640x480, and the sensor model's own cost <= 30 % of
-the rendering cost.
+the rendering cost. `--raytraced` adds the ray-traced Kinect (`model="raytraced"`: IR image
+traced, depth matched and registered, colour path-traced, ground truth), timed after one
+warm-up frame (the JIT compiles its kernels then); target (issue 40): <= 4 s a 640x480 frame.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--raytraced", action="store_true",
+                        help="time the ray-traced sensor too (pip install 'transgrasp[raytrace]')")
     args = parser.parse_args()
 
     scene = build_scene(args.seed)
@@ -70,17 +74,26 @@ def main() -> None:
     rates = [(label, best_rate(call, args.frames, args.repeats)) for label, call in rows]
     renderer.close()
     sensor.close()
+    if args.raytraced:
+        with KinectSensor(scene, args.width, args.height, model="raytraced") as traced:
+            rate = best_rate(lambda: traced.capture(data, rng), min(args.frames, 3), 1)
+            rates.append((f"ray-traced Kinect ({traced.variant}): IR traced + matched, colour "
+                          "path-traced, ground truth", rate))
 
     print(f"mujoco {mujoco.__version__}, {args.width}x{args.height}, best of {args.repeats} x "
           f"{args.frames} frames\n")
     print("| pipeline | frames/s | ms/frame | vs raw renderer |")
     print("| --- | ---: | ---: | ---: |")
     for label, rate in rates:
-        print(f"| {label} | {rate:.1f} | {1e3 / rate:.1f} | {rate / rates[0][1]:.2f} |")
+        print(f"| {label} | {rate:.2f} | {1e3 / rate:.0f} | {rate / rates[0][1]:.3f} |")
     render_ms, model_ms = 1e3 * np.median(render_s), 1e3 * np.median(model_s)
     print(f"\nKinect frame, median: rendering (2 passes, ids read off) {render_ms:.1f} ms, sensor model "
           f"{model_ms:.1f} ms = {100 * model_ms / render_ms:.0f} % of the rendering (target <= 30 %)")
     print(f"target >= 25 frames/s: {'met' if rates[1][1] >= 25 else 'MISSED'}")
+    if args.raytraced:
+        seconds = 1 / rates[2][1]
+        print(f"ray-traced: {seconds:.2f} s a frame, target <= 4 s: "
+              f"{'met' if seconds <= 4 else 'MISSED'}")
 
 
 if __name__ == "__main__":

@@ -3,13 +3,15 @@ sees it (colour | ideal depth | sensor depth, holes in red), both detection meth
 held-out scene of the Table 6.1 experiment, a grasp seen from outside, and one scene of a
 `transgrasp dataset` set read back from its files.
 
-Run: python docs/make_figures.py
+Run: python docs/make_figures.py [--raytraced]
 (writes docs/kinect_<class>.png, docs/kinect_frame.png, docs/detection.png,
-docs/grasp.gif and docs/dataset.png)
+docs/grasp.gif, docs/dataset.png and docs/kinect_raytraced.png; with --raytraced only the
+last: the fast and the ray-traced sensor on one scene)
 """
 
 from __future__ import annotations
 
+import sys
 import tempfile
 from pathlib import Path
 
@@ -111,12 +113,37 @@ def dataset_picture(path: Path, seed: int = 42, views: int = 4) -> None:
     print(f"wrote {path}")
 
 
-def main() -> None:
+def _example_scene():
     scene = build_scene(7, objects=["goblet_b"],
                         distractors=["black_mug", "steel_can", "white_mug"],
                         distance_range=(0.6, 0.9))
     data = mujoco.MjData(scene.model)
     scene.reset(data)
+    return scene, data
+
+
+def raytraced_picture(path: Path) -> None:
+    """The example scene from both sensors: fast row, ray-traced row (colour | ideal depth |
+    depth), and the ray-traced IR image of the dot pattern beside its depth."""
+    scene, data = _example_scene()
+    frames = {}
+    for model in ("fast", "raytraced"):
+        with KinectSensor(scene, model=model) as sensor:
+            frames[model] = sensor.capture(data, np.random.default_rng(0))
+    ir = np.repeat(frames["raytraced"].ir[..., None], 3, axis=2)
+    rows = [frame_picture(frames["fast"]), frame_picture(frames["raytraced"])]
+    rows.append(np.concatenate([ir, np.zeros_like(ir), np.zeros_like(ir)], axis=1))
+    rows[2][:, 640:1280] = rows[1][:, 1280:]  # the IR image beside the depth made from it
+    rows[2][:, 1280:] = 255
+    iio.imwrite(path, np.vstack(rows)[::2, ::2])
+    print(f"wrote {path}")
+
+
+def main() -> None:
+    if "--raytraced" in sys.argv:  # the ray-traced sensor's figure only (needs the extra)
+        raytraced_picture(DOCS / "kinect_raytraced.png")
+        return
+    scene, data = _example_scene()
     with KinectSensor(scene) as sensor:
         frame = sensor.capture(data, np.random.default_rng(0))
     iio.imwrite(DOCS / "kinect_frame.png", frame_picture(frame)[::2, ::2])
@@ -129,6 +156,7 @@ def main() -> None:
     pose_figure(DOCS / "pose.png")
     grasp_video(DOCS / "grasp.gif")
     dataset_picture(DOCS / "dataset.png")
+    raytraced_picture(DOCS / "kinect_raytraced.png")
 
 
 if __name__ == "__main__":

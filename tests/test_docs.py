@@ -9,8 +9,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SETUP = "python3 -m venv .venv && .venv/bin/pip install -q '.[test]' && "
+LIBLLVM = "sh tools/install-libllvm.sh && "  # the ray-traced Kinect's tests need libLLVM ≥ 16
 COMMANDS = (SETUP + ".venv/bin/transgrasp demo --seed 1 --out runs/demo",
-            SETUP + ".venv/bin/python -m pytest -q")
+            LIBLLVM + SETUP + ".venv/bin/python -m pytest -q")
 
 
 def _make_env_docs():
@@ -30,9 +31,11 @@ def test_env_page_is_the_env_docstring() -> None:
 def test_readme_is_short_and_holds_both_setup_commands() -> None:
     lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
     assert len(lines) <= 250, f"README.md has {len(lines)} lines, at most 250"
-    setup_lines = [line for line in lines if line.startswith(SETUP)]
+    setup_lines = [line for line in lines if line.startswith((SETUP, LIBLLVM + SETUP))]
     for command in COMMANDS:
         assert command in setup_lines, f"README.md lacks the set-up command {command!r}"
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert LIBLLVM.strip(" &") in ci, ".ci/run must install libLLVM the way the README does"
 
 
 GUIDES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]

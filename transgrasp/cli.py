@@ -23,6 +23,8 @@ def _scene(args: argparse.Namespace) -> int:
 
     scene = _scene_from_args(args)
     summary = write_snapshot(scene, args.out, args.width, args.height)
+    if args.sensor == "raytraced":
+        _raytraced_head_view(scene, args)
     print(f"scene seed {summary['seed']}: {len(summary['objects'])} objects on a table "
           f"{summary['table_height_m']:.2f} m high")
     _print_objects([("object", "class", f"{'distance':>9s}   position (m)")] + [
@@ -39,6 +41,22 @@ def _print_objects(rows: list[tuple[str, str, str]]) -> None:
         print(f"  {name:28s} {optical_class:9s} {rest}")
 
 
+def _raytraced_head_view(scene, args: argparse.Namespace) -> None:
+    """head_camera.png and head_ir.png from the ray-traced Kinect, in place of MuJoCo's."""
+    import imageio.v3 as iio
+    import mujoco
+    import numpy as np
+
+    from transgrasp_env.sensors import KinectSensor
+
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, args.width, args.height, model="raytraced") as sensor:
+        frame = sensor.capture(data, np.random.default_rng(args.seed))
+    iio.imwrite(args.out / "head_camera.png", frame.rgb)
+    iio.imwrite(args.out / "head_ir.png", frame.ir)
+
+
 def _capture(args: argparse.Namespace) -> int:
     import imageio.v3 as iio
     import mujoco
@@ -51,7 +69,8 @@ def _capture(args: argparse.Namespace) -> int:
     scene = _scene_from_args(args)
     data = mujoco.MjData(scene.model)
     scene.reset(data)
-    with KinectSensor(scene, args.width, args.height, KinectConfig(ideal=args.ideal)) as sensor:
+    config = KinectConfig(ideal=args.ideal, model=args.sensor)
+    with KinectSensor(scene, args.width, args.height, config) as sensor:
         frame = sensor.capture(data, np.random.default_rng(args.seed))
     stem = f"seed{args.seed:04d}"
     paths = write_rgbd(frame.as_rgbd(), args.out, stem)
@@ -118,7 +137,8 @@ def _demo(args: argparse.Namespace) -> int:
 
     summary = run_demo(args.seed, args.out, args.policy, args.width, args.height,
                        base_motion=args.base_motion, target=args.target,
-                       target_range=None if args.target_range is None else tuple(args.target_range))
+                       target_range=None if args.target_range is None else tuple(args.target_range),
+                       sensor=args.sensor)
     verdict = "success" if summary["success"] else f"failed ({summary['reason']})"
     seen = ", ".join(p["model"] for p in summary["perceived"]) or "no glass"
     print(f"seed {summary['seed']}: perceived {seen}; {summary['policy']} policy grasped "
@@ -158,7 +178,8 @@ def _eval_detection(args: argparse.Namespace) -> int:
 
     methods = {} if args.methods is None else {"methods": tuple(args.methods)}
     config = DetectionEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
-                                 width=args.width, height=args.height, **methods)
+                                 width=args.width, height=args.height, sensor=args.sensor,
+                                 **methods)
     _run_experiment("detection", config, run_detection_eval, markdown_table, args)
     return 0
 
@@ -169,7 +190,8 @@ def _eval_pose(args: argparse.Namespace) -> int:
     if args.bop is not None:
         return _eval_pose_bop(args)
     config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
-                            objects=args.objects, methods=tuple(args.methods))
+                            objects=args.objects, methods=tuple(args.methods),
+                            sensor=args.sensor)
     _run_experiment("pose", config, run_pose_eval, markdown_table, args)
     return 0
 
@@ -197,7 +219,7 @@ def _eval_grasp(args: argparse.Namespace) -> int:
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
                              base_motion=args.base_motion, arm=args.arm, policy=args.policy,
-                             completer=args.completer)
+                             completer=args.completer, sensor=args.sensor)
     _run_experiment("grasp", config, run_grasp_eval, markdown_table, args)
     return 0
 
@@ -207,7 +229,8 @@ def _eval_depth(args: argparse.Namespace) -> int:
                                                    run_depth_eval)
 
     config = DepthEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
-                             methods=tuple(args.methods), width=args.width, height=args.height)
+                             methods=tuple(args.methods), width=args.width, height=args.height,
+                             sensor=args.sensor)
     _run_experiment("depth", config, run_depth_eval, markdown_table, args)
     return 0
 
@@ -221,7 +244,8 @@ def _dataset(args: argparse.Namespace) -> int:
     objects = {} if args.objects is None else {"objects": tuple(args.objects)}
     config = DatasetConfig(scenes=args.scenes, views=args.views, seed_start=args.seed_start,
                            width=args.width, height=args.height,
-                           kinect=kinect_config(args.kinect), n_distractors=args.distractors,
+                           kinect=kinect_config(args.kinect, args.sensor),
+                           n_distractors=args.distractors,
                            **objects)
     workers = _workers(args)
     if not args.restart:
@@ -265,9 +289,17 @@ def _add_run_arguments(parser: argparse.ArgumentParser, seed_start: int,
     """--scenes and --seed-start of an experiment (and its frames' --width and --height)."""
     parser.add_argument("--scenes", type=int, default=60)
     parser.add_argument("--seed-start", type=int, default=seed_start)
+    _add_sensor_argument(parser)
     if size:
         parser.add_argument("--width", type=int, default=640)
         parser.add_argument("--height", type=int, default=480)
+
+
+def _add_sensor_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sensor", default="fast", choices=["fast", "raytraced"],
+                        help="the Kinect model: fast (rules on MuJoCo's renders) or raytraced "
+                             "(Mitsuba 3 traces the projector's dots: pip install "
+                             "'transgrasp[raytrace]')")
 
 
 def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
@@ -275,6 +307,7 @@ def _add_scene_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--objects", nargs="*", metavar="NAME_OR_FILE",
                         help="glassware names or .toml files (default: the thesis's five)")
     parser.add_argument("--distractors", type=int, default=3, help="number of opaque distractors")
+    _add_sensor_argument(parser)
     parser.add_argument("--distance", type=float, nargs=2, default=[0.45, 1.0],
                         metavar=("NEAR", "FAR"), help="object distance range from the robot (m)")
     parser.add_argument("--width", type=int, default=640)
@@ -337,6 +370,7 @@ def _add_frame_commands(commands) -> None:
     demo.add_argument("--policy", default="perception",
                       help="perception: grasp what the Kinect saw (default); oracle: plan from "
                            "true poses; or your policies.GraspPolicy as FILE.py:factory")
+    _add_sensor_argument(demo)
     demo.add_argument("--width", type=int, default=640, help="video width (px)")
     demo.add_argument("--height", type=int, default=480, help="video height (px)")
     demo.set_defaults(run=_demo)
@@ -384,6 +418,7 @@ def _add_eval_commands(commands) -> None:
     grasp.add_argument("--scenes", type=int, default=540,
                        help="placements, cycled over the three targets and three bands")
     grasp.add_argument("--seed-start", type=int, default=0)
+    _add_sensor_argument(grasp)
     grasp.add_argument("--base-motion", action="store_true",
                        help="let the base drive round the table (default: the thesis's fixed base)")
     grasp.add_argument("--arm", default="right", choices=["right", "left", "auto"],
@@ -411,6 +446,7 @@ def _add_dataset_command(commands) -> None:
     dataset.add_argument("--kinect", default="default", metavar="default|ideal|FILE.json",
                          help="the sensor model's settings: the defaults, every effect off, or "
                               "a JSON object of KinectConfig fields")
+    _add_sensor_argument(dataset)
     dataset.add_argument("--objects", nargs="+", default=None, metavar="NAME_OR_FILE",
                          help="the objects of every scene (default: the thesis's five glasses)")
     dataset.add_argument("--distractors", type=int, default=3,

@@ -103,7 +103,7 @@ def _summary(policy: str, seed: int, info: dict, grasp: dict | None,
 
 def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
              height: int = 480, base_motion: bool = False, target: str = "nearest",
-             target_range: tuple[float, float] | None = None) -> dict:
+             target_range: tuple[float, float] | None = None, sensor: str = "fast") -> dict:
     """Runs the episode, writes the files (a `width`×`height` video), returns the summary.
 
     `target` (a glass object's name) with `target_range` (m from the robot) stands that
@@ -121,7 +121,7 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
                    render_mode="rgb_array", render_camera="overview" if base_motion else
                    "grasp_view", render_width=width, render_height=height // 2, target=target,
                    object_ranges=None if target_range is None else {target: target_range},
-                   arm=arm, base_motion=base_motion)
+                   arm=arm, base_motion=base_motion, kinect_config={"model": sensor})
     perception = PerceptionGraspPolicy(target=target, arm=arm, base_motion=base_motion)
     oracle = OracleGraspPolicy(arm=arm, base_motion=base_motion)
     plugin = (load_factory(policy)(target=target, arm=arm, base_motion=base_motion)

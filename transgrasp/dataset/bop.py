@@ -105,6 +105,7 @@ the same command with the same settings writes the same files.
   `dataset.json` names the object of each `obj_id`.
 - `{split}/XXXXXX/` - one scene (its id is its seed); per image id:
   - `rgb/` - the Kinect's colour image (PNG);
+  - `ir/` - the IR camera's image of the dot pattern (8-bit PNG; ray-traced sensor only);
   - `depth/` - the Kinect's depth (16-bit PNG; value x depth_scale = mm; 0 = no reading);
   - `depth_ideal/` - the depth of the first surface, glass included, as if it were opaque
     (for depth completion);

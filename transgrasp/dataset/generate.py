@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import shutil
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from functools import partial
 from pathlib import Path
 
@@ -84,8 +84,13 @@ def object_models(config: DatasetConfig) -> dict[int, ObjectDefinition]:
     return {i: definitions[name] for i, name in enumerate(sorted(definitions), start=1)}
 
 
-def kinect_config(choice: str | Path) -> KinectConfig:
-    """"default", "ideal", or a JSON file of `KinectConfig` fields (the rest default)."""
+def kinect_config(choice: str | Path, sensor: str = "fast") -> KinectConfig:
+    """"default", "ideal", or a JSON file of `KinectConfig` fields (the rest default), with
+    `sensor` ("fast" or "raytraced") as its model unless the file names one."""
+    return replace(_kinect_choice(choice), **({} if sensor == "fast" else {"model": sensor}))
+
+
+def _kinect_choice(choice: str | Path) -> KinectConfig:
     if str(choice) == "default":
         return KinectConfig()
     if str(choice) == "ideal":
@@ -142,7 +147,8 @@ class _Writer:
         final = split_dir / f"{seed:06d}"
         partial_dir = split_dir / f"{seed:06d}.partial"
         shutil.rmtree(partial_dir, ignore_errors=True)
-        for folder in ("rgb", "depth", "depth_ideal", "mask", "mask_visib"):
+        ir = ("ir",) if config.kinect.model == "raytraced" else ()
+        for folder in ("rgb", "depth", "depth_ideal", "mask", "mask_visib") + ir:
             (partial_dir / folder).mkdir(parents=True)
         cameras, gts, infos = {}, {}, {}
         annotations = 0
@@ -166,6 +172,8 @@ class _Writer:
         camera_from_world = np.linalg.inv(frame.world_from_camera)
         name = f"{image:06d}"
         bop.write_png(folder / "rgb" / f"{name}.png", frame.rgb)
+        if frame.ir is not None:  # the ray-traced sensor's IR image (8-bit)
+            bop.write_png(folder / "ir" / f"{name}.png", frame.ir)
         depth = bop.depth_png(frame.depth)
         bop.write_png(folder / "depth" / f"{name}.png", depth)
         bop.write_png(folder / "depth_ideal" / f"{name}.png",

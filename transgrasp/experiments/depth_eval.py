@@ -62,7 +62,8 @@ def complete(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> 
 def evaluate_scene(seed: int, config: DepthEvalConfig) -> dict:
     """One scene: each method's errors on the glass pixels and on all, with its time."""
     detection_config = DetectionEvalConfig(scenes=1, seed_start=config.seed_start,
-                                           width=config.width, height=config.height)
+                                           width=config.width, height=config.height,
+                                           sensor=config.sensor)
     try:
         frame, band = eval_frame(seed, detection_config)
     except SceneError as exc:

@@ -194,7 +194,7 @@ def eval_frame(seed: int, config: DetectionEvalConfig) -> tuple[KinectFrame, tup
     scene, band = _scene_for(seed, config)
     data = mujoco.MjData(scene.model)
     scene.reset(data)
-    with KinectSensor(scene, config.width, config.height) as kinect:
+    with KinectSensor(scene, config.width, config.height, model=config.sensor) as kinect:
         return kinect.capture(data, np.random.default_rng(seed)), band
 
 

@@ -105,7 +105,8 @@ def make_env(target: str, band: str, config: GraspEvalConfig) -> gym.Env:
                     target=target, control_mode="grasp_pose", arm=config.arm,
                     base_motion=config.base_motion,
                     obs_mode="rgbd" if config.poses == "perceived" else "state",
-                    width=config.width, height=config.height)
+                    width=config.width, height=config.height,
+                    kinect_config={"model": config.sensor})
 
 
 def _owner(mask: np.ndarray, object_ids: np.ndarray) -> int:

@@ -64,7 +64,7 @@ class PoseEvalConfig(RunConfig):
 
     def detection_config(self) -> DetectionEvalConfig:
         return DetectionEvalConfig(scenes=self.scenes, seed_start=self.seed_start,
-                                   width=self.width, height=self.height)
+                                   width=self.width, height=self.height, sensor=self.sensor)
 
 
 def pose_errors(estimate: np.ndarray, truth: np.ndarray) -> tuple[float, float]:

@@ -24,6 +24,12 @@ Example (``assets/objects/beaker_250ml.toml``)::
     [rest]
     support = "upright"    # optional; the only pose offered: standing on its z = 0 face
 
+    [optics]               # optional: what the ray-traced Kinect (`model="raytraced"`) needs
+    ior = 1.47             # glass only: refractive index (borosilicate 1.47, soda-lime 1.52)
+    ir_albedo = 0.03       # absorber / diffuse: diffuse reflectance at 830 nm (default:
+                           # absorber 0.03, diffuse the rgb colour's mean)
+    roughness = 0.15       # specular only: GGX roughness (alpha) of the metal
+
 Meaning of the profile:
 
 - ``points`` is the OUTER radius over height, at least two points, z strictly increasing,
@@ -88,7 +94,14 @@ _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _TOP_KEYS = {
     "name", "description", "optical_class", "density", "rgba",
     "specular", "shininess", "reflectance", "profile", "rest", "break_force", "grasps",
+    "optics",
 }
+# [optics]: which optical classes each key applies to, and its bounds
+_OPTICS_KEYS = {"ior": (("glass",), 1.0, 2.5), "ir_albedo": (("absorber", "diffuse"), 0.0, 1.0),
+                "roughness": (("specular",), 0.0, 1.0)}
+GLASS_IOR = 1.47  # borosilicate
+ABSORBER_IR_ALBEDO = 0.03
+METAL_ROUGHNESS = 0.15
 _GRASP_KEYS = {"name", "height", "opening"}
 GLASS_BREAK_FORCE = 60.0  # N: lab glassware squeezed between two rubber pads
 GRIPPER_MAX_OPENING = 0.09  # m, the PR2 gripper
@@ -156,7 +169,19 @@ class ObjectDefinition:
     support: str = "upright"
     break_force: float = float("inf")  # N
     grasps: tuple[Grasp, ...] = ()
+    ior: float = GLASS_IOR  # glass: refractive index
+    ir_albedo: float | None = None  # absorber / diffuse: reflectance at 830 nm
+    roughness: float = METAL_ROUGHNESS  # specular: GGX alpha
     source: str = field(default="", compare=False)
+
+    @property
+    def infrared_albedo(self) -> float:
+        """Diffuse reflectance at the Kinect's 830 nm (absorber and diffuse objects)."""
+        if self.ir_albedo is not None:
+            return self.ir_albedo
+        if self.optical_class == "absorber":
+            return ABSORBER_IR_ALBEDO
+        return float(np.mean(self.rgba[:3]))
 
 
 @cache
@@ -210,6 +235,7 @@ def parse_definition(data: dict[str, Any], source: str = "<dict>", origin: str =
     if break_force is None:
         break_force = GLASS_BREAK_FORCE if glass else float("inf")
     grasps = _grasps(v, data.get("grasps"), profile)
+    optics = _optics(v, data.get("optics", {}), optical)
     return ObjectDefinition(
         break_force=break_force,
         grasps=grasps,
@@ -222,7 +248,26 @@ def parse_definition(data: dict[str, Any], source: str = "<dict>", origin: str =
         support=support,
         source=origin or source,
         **hints,
+        **optics,
     )
+
+
+def _optics(v: _Validator, table: Any, optical: str) -> dict[str, float]:
+    if not isinstance(table, dict):
+        v.fail("optics", "must be a table ([optics])")
+    v.no_unknown(table, set(_OPTICS_KEYS), "optics.")
+    values = {}
+    for key, (classes, low, high) in _OPTICS_KEYS.items():
+        value = v.number(table, key, prefix="optics.")
+        if value is None:
+            continue
+        if optical not in classes:
+            v.fail(f"optics.{key}", f"applies to {' and '.join(classes)} objects, not {optical}")
+        if not low <= value <= high or (key == "ior" and value == low):
+            v.fail(f"optics.{key}", f"must lie in {'(' if key == 'ior' else '['}{low}, {high}] "
+                                    f"(got {value})")
+        values[key] = float(value)
+    return values
 
 
 def _profile(v: _Validator, table: Any) -> Profile:

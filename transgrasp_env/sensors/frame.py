@@ -31,7 +31,7 @@ class KinectFrame:
     K: np.ndarray
     world_from_camera: np.ndarray  # 4×4, ROS optical frame
     ground_truth: GroundTruth = field(repr=False)
-
+    ir: np.ndarray | None = field(default=None, repr=False)  # (H, W) uint8, ray-traced sensor
     def as_rgbd(self) -> RGBDFrame:
         """The frame as a real sensor would record it: colour, depth, K and pose, no truth."""
         return RGBDFrame(rgb=self.rgb, depth=self.depth, K=self.K,

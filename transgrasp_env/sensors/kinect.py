@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -19,6 +20,7 @@ from transgrasp_env.sensors.frame import GroundTruth, KinectFrame
 from transgrasp_env.sensors.glass_appearance import reflect_glass_pixels
 from transgrasp_env.sensors.kernels import add_sensor_noise, incidence_cosine, surface_normals
 from transgrasp_env.sensors.kinect_config import KinectConfig
+from transgrasp_env.sensors.raytrace import VARIANT, RaytracedKinect, mitsuba
 from transgrasp_env.sensors.render_passes import PassRenderer
 from transgrasp_env.sensors.noise_fields import NORMAL_QUANTILES, normal_draws
 
@@ -35,12 +37,19 @@ class KinectSensor:
     """
 
     def __init__(self, scene: Scene, width: int = 640, height: int = 480,
-                 config: KinectConfig | None = None, camera: str = HEAD_CAMERA) -> None:
+                 config: KinectConfig | None = None, camera: str = HEAD_CAMERA,
+                 model: str | None = None) -> None:
+        """`model` ("fast" or "raytraced"), if given, overrides `config.model`."""
         for name, value in (("width", width), ("height", height)):
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value <= 0:
                 raise ValueError(f"Kinect {name} must be a positive integer, got {value!r}")
         self.scene = scene
         self.config = config or KinectConfig()
+        if model is not None:
+            self.config = replace(self.config, model=model)
+        if self.config.model == "raytraced":
+            mitsuba()  # a missing extra or libLLVM is named now, not at the first capture
+        self._raytraced: RaytracedKinect | None = None
         self.camera = camera
         self.width, self.height = int(width), int(height)
         self.K = camera_intrinsics(scene.model, camera, self.width, self.height)
@@ -70,6 +79,7 @@ class KinectSensor:
                              "KinectSensor for another model")
         self.scene = scene
         self._read_scene(scene)
+        self._raytraced = None  # its Mitsuba scenes are made anew at the next capture
         if texture is not None and self._renderer is not None:
             self._renderer.upload_texture(texture)
 
@@ -89,13 +99,16 @@ class KinectSensor:
         rendered = time.perf_counter()
         optical, object_ids, shiny = passes.read_ids
         vga_scale, fx = self.width / 640, float(self.K[0, 0])
-        if not self.config.ideal:  # first the work that needs only the rendered depths
+        if not self.config.ideal and self.config.model == "fast":  # first the work that
+            # needs only the rendered depths
             masks = self._worker.submit(geometric_masks, passes.depth,
                                         passes.depth_behind_glass, fx, self.config, vga_scale)
         world_from_camera = camera_pose_optical(self.scene.model, data, self._camera_id)
 
-        rgb, depth = passes.rgb, passes.depth
-        if not self.config.ideal:
+        rgb, depth, ir = passes.rgb, passes.depth, None
+        if self.config.model == "raytraced":
+            rgb, depth, ir = self._raytrace(data, world_from_camera, rng)
+        elif not self.config.ideal:
             rows = shiny // self.width
             cols = shiny - rows * self.width  # (np.divmod is several times slower)
             points, normals = surface_normals(passes.depth, self.K, rows, cols)
@@ -120,7 +133,25 @@ class KinectSensor:
         self.last_timing = {"render_s": rendered - start,
                             "model_s": time.perf_counter() - rendered}
         return KinectFrame(rgb=rgb, depth=depth, K=self.K.copy(),
-                           world_from_camera=world_from_camera, ground_truth=truth)
+                           world_from_camera=world_from_camera, ground_truth=truth, ir=ir)
+
+    @property
+    def variant(self) -> str:
+        """How frames are made: "fast", or the Mitsuba variant that ray-traces them."""
+        return VARIANT if self.config.model == "raytraced" else "fast"
+
+    def _raytrace(self, data: mujoco.MjData, world_from_camera: np.ndarray,
+                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Colour, depth and IR image from the ray-traced sensor, colour noise added."""
+        if self._raytraced is None:
+            config = self.config
+            self._raytraced = RaytracedKinect(self.scene, data, self.K, self.width, self.height,
+                                              config.baseline, config.min_range,
+                                              config.max_range)
+        rgb, depth, ir = self._raytraced.capture(data, world_from_camera, rng)
+        if self.config.rgb_noise > 0:
+            rgb = self._with_sensor_noise(rgb, rng)
+        return rgb, depth, ir
 
     def _read_ids(self, geom_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per pixel optical class and object index, and the flat indices of shiny pixels."""
@@ -164,6 +195,7 @@ class KinectSensor:
 
     def close(self) -> None:
         """Frees the renderer; the sensor can capture again afterwards (a new one is made)."""
+        self._raytraced = None
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

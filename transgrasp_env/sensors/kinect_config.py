@@ -10,12 +10,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+SENSOR_MODELS = ("fast", "raytraced")
+
 
 @dataclass(frozen=True)
 class KinectConfig:
-    """Every knob of the depth model; `ideal=True` switches every effect off."""
+    """Every knob of the depth model; `ideal=True` switches every effect off.
+
+    `model` picks how depth is made: "fast" (these rules, on MuJoCo's renders) or
+    "raytraced" (Mitsuba traces the projector's dots and the IR camera's view; block
+    matching makes the depth; see `transgrasp_env.sensors.raytrace`). The ray-traced
+    sensor uses the geometry (range, baseline) and the colour noise from here.
+    """
 
     ideal: bool = False
+    model: str = "fast"
     # 1. range (m)
     min_range: float = 0.5
     max_range: float = 4.0
@@ -54,9 +63,12 @@ class KinectConfig:
     glass_index: float = 1.5  # refractive index, for Fresnel reflectance
 
     def __post_init__(self) -> None:
+        if self.model not in SENSOR_MODELS:
+            raise ValueError(f"KinectConfig.model must be one of {', '.join(SENSOR_MODELS)}, "
+                             f"got {self.model!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, bool):
+            if isinstance(value, (bool, str)):
                 continue
             if not value > 0 and f.name not in ("diffuse_dropout", "specular_hole_elsewhere",
                                                 "rgb_noise", "edge_dropout"):

@@ -1,0 +1,159 @@
+"""The IR image of a structured-light sensor, traced the way its light goes.
+
+A path tracer cannot light a wall *through* a glass from a point projector (the path
+projector → glass → wall → glass → camera has two specular chains around one diffuse
+bounce: no sampled direction ever reaches a point light). So the projector's dots are
+traced as what they are, thin beams: each dot's rays follow Fresnel reflection and
+refraction (Mitsuba's BSDF sampling) until they land on a rough surface. The camera's rays
+do the same from the other end, and each rough point the camera sees gathers the dots that
+landed around it (a Gaussian footprint that grows with the beam's length), weighted by the
+surface's BSDF (Mitsuba's `eval`). That is photon mapping with the pattern's dots as the
+photons; it gives holes, displaced dots and see-through readings without a rule for any of
+them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+_NEIGHBOURS = 6  # dots gathered per camera sample, at most
+_FOOTPRINT_REACH = 3.0  # σ: dots farther than this from a camera sample are left out
+
+
+@dataclass(frozen=True)
+class SurfaceHits:
+    """Rays that ended on a rough (non-delta) surface, after their specular events."""
+
+    ray: np.ndarray  # (M,) index of the ray
+    point: np.ndarray  # (M, 3) where it landed
+    origin: np.ndarray  # (M, 3) start of its last segment
+    direction: np.ndarray  # (M, 3) unit direction of its last segment
+    throughput: np.ndarray  # (M,) Fresnel weight of its specular events
+    length: np.ndarray  # (M,) path length from the ray's start
+    normal: np.ndarray  # (M, 3) shading normal there
+    albedo: np.ndarray  # (M,) diffuse reflectance there (IR: the first channel)
+    glossy: np.ndarray  # (M,) bool: a glossy BSDF (rough metal), which `eval` must weigh
+
+
+def _np(value) -> np.ndarray:
+    return value.numpy()
+
+
+def _evaluate(*values) -> None:
+    """Runs the kernel that computes `values` at once (Dr.Jit is lazy: reading each alone
+    would trace the rays again for each)."""
+    import drjit  # installed with mitsuba (the raytrace extra)
+
+    drjit.eval(*values)
+
+
+def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np.ndarray,
+                      rng: np.random.Generator, max_bounces: int) -> SurfaceHits:
+    """Follows each ray through reflections and refractions (sampled by their Fresnel
+    weights) to the first rough surface it meets; rays that leave the scene are dropped.
+    After each event only the rays still travelling are traced on."""
+    lanes = np.arange(len(origins))
+    origin = np.ascontiguousarray(origins, np.float32)
+    direction = np.ascontiguousarray(directions, np.float32)
+    throughput = np.ones(len(lanes), np.float32)
+    length = np.zeros(len(lanes), np.float32)
+    context = mi.BSDFContext()
+    parts = []
+    for _ in range(max_bounces + 1):
+        ray = mi.Ray3f(mi.Point3f(origin.T), mi.Vector3f(direction.T))
+        si = scene.ray_intersect(ray)
+        bsdf = si.bsdf(ray)
+        flags = bsdf.flags()
+        is_valid = si.is_valid()
+        is_delta = mi.has_flag(flags, mi.BSDFFlags.Delta)
+        is_glossy = mi.has_flag(flags, mi.BSDFFlags.Glossy)
+        albedo = bsdf.eval_diffuse_reflectance(si, is_valid)
+        _evaluate(si, bsdf, is_valid, is_delta, is_glossy, albedo)
+        valid, delta = _np(is_valid), _np(is_delta)
+        length = length + np.where(valid, _np(si.t), 0.0).astype(np.float32)
+        ended = np.flatnonzero(valid & ~delta)
+        if len(ended):
+            parts.append((lanes[ended], _np(si.p).T[ended], origin[ended], direction[ended],
+                          throughput[ended], length[ended], _np(si.sh_frame.n).T[ended],
+                          _np(albedo)[0][ended], _np(is_glossy)[ended]))
+        going = np.flatnonzero(valid & delta)
+        if len(going) == 0:
+            break
+        samples = rng.random((3, len(lanes)), dtype=np.float32)
+        sample, weight = bsdf.sample(context, si, mi.Float(samples[0]),
+                                     mi.Point2f(samples[1:]), mi.Bool(valid & delta))
+        onward = si.spawn_ray(si.to_world(sample.wo))
+        _evaluate(onward, weight)
+        lanes, length = lanes[going], length[going]
+        throughput = throughput[going] * _np(weight)[0][going]
+        origin = np.ascontiguousarray(_np(onward.o).T[going])
+        direction = np.ascontiguousarray(_np(onward.d).T[going])
+    if not parts:
+        empty = np.zeros((0, 3), np.float32)
+        return SurfaceHits(np.zeros(0, np.intp), empty, empty, empty, np.zeros(0, np.float32),
+                           np.zeros(0, np.float32), empty, np.zeros(0, np.float32),
+                           np.zeros(0, bool))
+    return SurfaceHits(*(np.concatenate(c) for c in zip(*parts)))
+
+
+def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
+                dot_power: np.ndarray, dot_sigma_rad: float) -> np.ndarray:
+    """(M,) radiance toward the camera at each camera hit: the dots around it, each a
+    Gaussian spot of σ = `dot_sigma_rad` · its beam's length, times the surface's BSDF."""
+    if len(dots.ray) == 0 or len(camera.ray) == 0:
+        return np.zeros(len(camera.ray))
+    sigma = (dot_sigma_rad * dots.length).astype(np.float32)
+    tree = cKDTree(dots.point)
+    distance, index = tree.query(camera.point, k=_NEIGHBOURS,
+                                 distance_upper_bound=_FOOTPRINT_REACH * float(sigma.max()),
+                                 workers=-1)
+    hit, slot = np.nonzero(index < len(dots.ray))
+    near = index[hit, slot]
+    spot = sigma[near]
+    gap = distance[hit, slot].astype(np.float32)
+    keep = gap < _FOOTPRINT_REACH * spot
+    hit, near, spot, gap = hit[keep], near[keep], spot[keep], gap[keep]
+    if len(hit) == 0:
+        return np.zeros(len(camera.ray))
+    irradiance = dot_power[near] * np.exp(-0.5 * (gap / spot) ** 2) / (2 * np.pi * spot ** 2)
+    # the BSDF at the camera's point for light along the dot's last segment, times cos θ
+    # toward the light (a beam's irradiance is per area normal to it); Lambertian surfaces
+    # lit from the camera's side: albedo / π · |cos θ|
+    normal = camera.normal[hit]
+    cos_light = -np.einsum("ij,ij->i", normal, dots.direction[near])
+    cos_view = -np.einsum("ij,ij->i", normal, camera.direction[hit])
+    value = np.where(cos_light * cos_view > 0, camera.albedo[hit] / np.pi * np.abs(cos_light), 0.0)
+    glossy = np.flatnonzero(camera.glossy[hit])
+    if len(glossy):  # rough metal: Mitsuba's own eval, at the camera's last segment traced again
+        pick = hit[glossy]
+        ray = mi.Ray3f(mi.Point3f(camera.origin[pick].T), mi.Vector3f(camera.direction[pick].T))
+        si = scene.ray_intersect(ray)
+        bsdf = si.bsdf(ray)
+        to_light = si.to_local(mi.Vector3f(-dots.direction[near[glossy]].T))
+        evaluated = bsdf.eval(mi.BSDFContext(), si, to_light, si.is_valid())
+        _evaluate(evaluated)
+        value[glossy] = np.nan_to_num(_np(evaluated)[0])
+    return np.bincount(hit, weights=irradiance * value, minlength=len(camera.ray))
+
+
+def pixel_rays(K: np.ndarray, width: int, height: int, samples: int, rng: np.random.Generator
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """(P·S, 3) unit ray directions in the optical frame, S samples a pixel stratified over
+    it (a √S × √S grid of cells, one jittered sample in each; S is rounded to a square), and
+    (P·S,) the flat pixel index of each."""
+    side = max(1, int(round(np.sqrt(samples))))
+    cells = (np.arange(side) + 0.5) / side - 0.5
+    cell_u, cell_v = (c.ravel() for c in np.meshgrid(cells, cells))
+    v, u = np.divmod(np.arange(width * height), width)
+    count = side * side
+    pixel = np.repeat(np.arange(width * height), count)
+    jitter = (rng.random((2, len(pixel))) - 0.5) / side
+    points = np.stack([np.repeat(u, count) + np.tile(cell_u, width * height) + jitter[0],
+                       np.repeat(v, count) + np.tile(cell_v, width * height) + jitter[1],
+                       np.ones(len(pixel))])
+    directions = (np.linalg.inv(K) @ points).T
+    return directions / np.linalg.norm(directions, axis=1, keepdims=True), pixel

@@ -1,0 +1,112 @@
+"""The Kinect v1 simulated from the light up: Mitsuba traces the projector's dots and the
+IR camera's view through the scene (`InfraredCamera`), block matching turns the IR image
+into depth (`depth_from_ir`), the depth is registered to the colour camera
+(`register_depth`), and Mitsuba path-traces the colour image under the scene's lamps."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from transgrasp_env.scene import Scene
+from transgrasp_env.sensors.raytrace.infrared_camera import InfraredCamera
+from transgrasp_env.sensors.raytrace.mitsuba_scene import MitsubaScene
+from transgrasp_env.sensors.raytrace.mitsuba_setup import VARIANT, mitsuba
+from transgrasp_env.sensors.raytrace.raytrace_config import RaytraceConfig
+from transgrasp_env.sensors.raytrace.registration import register_depth
+from transgrasp_env.sensors.raytrace.stereo_matching import depth_from_ir
+
+
+def _look_at(mi, world_from_camera: np.ndarray):
+    """Mitsuba's camera transform for an optical-frame pose (x right, y down, z ahead)."""
+    origin = world_from_camera[:3, 3]
+    return mi.ScalarTransform4f().look_at(origin=origin.tolist(),
+                                          target=(origin + world_from_camera[:3, 2]).tolist(),
+                                          up=(-world_from_camera[:3, 1]).tolist())
+
+
+def _emitters(mi, model: mujoco.MjModel, data: mujoco.MjData, config: RaytraceConfig) -> dict:
+    """The scene's lights for the colour camera: MuJoCo's spots and directional lights, its
+    headlight (a point light at the camera, see `RaytracedKinect.capture`) and ambient."""
+    emitters: dict = {"ambient": {"type": "constant", "radiance": {
+        "type": "rgb", "value": model.vis.headlight.ambient.tolist()}}}
+    for light in np.flatnonzero(model.light_active):
+        diffuse = model.light_diffuse[light].tolist()
+        position, direction = data.light_xpos[light], data.light_xdir[light]
+        if model.light_type[light] == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL:
+            emitters[f"light{light}"] = {"type": "directional", "direction": direction.tolist(),
+                                         "irradiance": {"type": "rgb",
+                                                        "value": [np.pi * d for d in diffuse]}}
+        elif model.light_type[light] == mujoco.mjtLightType.mjLIGHT_SPOT:
+            up = [0.0, 0.0, 1.0] if abs(direction[2]) < 0.99 else [1.0, 0.0, 0.0]
+            emitters[f"light{light}"] = {
+                "type": "spot", "cutoff_angle": float(model.light_cutoff[light]),
+                "beam_width": 0.75 * float(model.light_cutoff[light]),
+                "intensity": {"type": "rgb", "value": [config.lamp_power * d for d in diffuse]},
+                "to_world": mi.ScalarTransform4f().look_at(
+                    origin=position.tolist(), target=(position + direction).tolist(), up=up)}
+    return emitters
+
+
+class RaytracedKinect:
+    """The ray-traced sensor of one scene; `capture` gives colour, depth and the IR image."""
+
+    def __init__(self, scene: Scene, data: mujoco.MjData, K: np.ndarray, width: int,
+                 height: int, baseline: float, near: float, far: float,
+                 config: RaytraceConfig | None = None) -> None:
+        self.config = config or RaytraceConfig()
+        self.variant = VARIANT
+        self.mi = mitsuba()
+        self.K, self.width, self.height = K, width, height
+        self.near, self.far, self.baseline = near, far, baseline
+        self.ir_camera = InfraredCamera(K, width, height, baseline, near, self.config)
+        self._reference: np.ndarray | None = None
+        self.set_scene(scene, data)
+
+    def set_scene(self, scene: Scene, data: mujoco.MjData) -> None:
+        """Builds the Mitsuba scenes of `scene` (its lamps as `data` has them)."""
+        mi, model = self.mi, scene.model
+        fov = float(np.degrees(2 * np.arctan(self.height / 2 / self.K[1, 1])))
+        camera = {"type": "perspective", "fov": fov, "fov_axis": "y",
+                  "film": {"type": "hdrfilm", "width": self.width, "height": self.height,
+                           "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+                  "sampler": {"type": "multijitter", "sample_count": self.config.colour_samples}}
+        headlight = model.vis.headlight.diffuse
+        extra = {"integrator": {"type": "path", "max_depth": self.config.colour_max_depth},
+                 "colour_camera": camera,
+                 "headlight": {"type": "point", "position": [0.0, 0.0, 0.0], "intensity": {
+                     "type": "rgb", "value": [self.config.headlight_power * h for h in headlight]}},
+                 **_emitters(mi, model, data, self.config)}
+        self._ir = MitsubaScene(mi, scene, infrared=True)
+        self._colour = MitsubaScene(mi, scene, infrared=False, extra=extra)
+
+    def reference(self) -> np.ndarray:
+        """The IR image of the pattern on the reference wall (made once)."""
+        if self._reference is None:
+            self._reference = self.ir_camera.reference(self.mi)
+        return self._reference
+
+    def capture(self, data: mujoco.MjData, world_from_camera: np.ndarray,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rgb uint8, depth float32 m registered to the colour camera, IR uint8) of `data`."""
+        mi, config = self.mi, self.config
+        colour_from_ir = np.eye(4)
+        colour_from_ir[0, 3] = config.colour_to_ir
+        world_from_ir = world_from_camera @ colour_from_ir
+        self._ir.update(data)
+        radiance = self.ir_camera.radiance(mi, self._ir.scene, world_from_ir, rng)
+        ir = self.ir_camera.exposed(radiance, rng)
+        depth_ir = depth_from_ir(ir, self.reference(), float(self.K[0, 0]), self.baseline,
+                                 config.reference_distance, self.near, self.far,
+                                 config.window_px, config.min_score, config.uniqueness)
+        depth = register_depth(depth_ir, self.K, self.K, colour_from_ir,
+                               (self.height, self.width))
+        self._colour.update(data)
+        params = self._colour.params
+        params["colour_camera.to_world"] = mi.Transform4f(_look_at(mi, world_from_camera).matrix)
+        params["headlight.position"] = mi.Point3f(*world_from_camera[:3, 3].tolist())
+        params.update()
+        image = mi.render(self._colour.scene, params, seed=int(rng.integers(2**31)),
+                          spp=config.colour_samples)
+        rgb = np.clip(np.asarray(image.numpy())[..., :3] * 255.0, 0, 255).round().astype(np.uint8)
+        return rgb, depth, ir
