@@ -10,7 +10,8 @@ from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-PACKAGES = ("numpy", "scipy", "mujoco", "mink", "opencv-python-headless", "trimesh", "numba")
+PACKAGES = ("numpy", "scipy", "mujoco", "mink", "opencv-python-headless", "trimesh", "numba",
+            "mitsuba")  # mitsuba: the ray-traced Kinect (the raytrace extra)
 
 
 def _cpu() -> str:

@@ -101,7 +101,7 @@ attempt does not end the episode; the next action tries again from where the arm
 | `base_motion` | False | grasp_pose: drive the base where a grasp needs it (see Action space); base_ee_delta drives it anyway. False keeps the thesis's fixed base |
 | `reward_type` | `"sparse"` | `"sparse"` or `"dense"` |
 | `width`, `height` | 640, 480 | head Kinect image size (4:3) |
-| `kinect_config` | defaults | a `KinectConfig` or a dict of its fields: the sensor-model switches (`{"ideal": True}` switches every effect off) |
+| `kinect_config` | defaults | a `KinectConfig` or a dict of its fields: the sensor-model switches (`{"ideal": True}` switches every effect off; `{"model": "raytraced"}` ray-traces the Kinect with Mitsuba 3, the `raytrace` extra) |
 | `render_mode` | None | `"rgb_array"` / `"depth_array"` (an outside camera, `render_camera`; depth in metres), `"human"` (`mujoco.viewer`; without a display it warns once and shows nothing) |
 | `render_width`, `render_height` | 640, 480 | size of rendered frames |
 | `render_camera` | `"overview"` | the scene camera `rgb_array` / `depth_array` render from (`"grasp_view"`: from the robot's front left, where the right gripper is seen reaching the glass) |

@@ -40,6 +40,7 @@ class RaytraceConfig:
     # MuJoCo's lamps do not fade with distance; Mitsuba's do: a lamp of MuJoCo diffuse 1.0
     # becomes a spot of this intensity, about as bright on the table ~2.3 m away
     lamp_power: float = 3.0
+    lamp_radius: float = 0.25  # m: a ceiling lamp's diffuser
     headlight_power: float = 1.0  # the MuJoCo headlight, a point light at the camera
 
     def __post_init__(self) -> None:

@@ -26,8 +26,9 @@ def _look_at(mi, world_from_camera: np.ndarray):
 
 
 def _emitters(mi, model: mujoco.MjModel, data: mujoco.MjData, config: RaytraceConfig) -> dict:
-    """The scene's lights for the colour camera: MuJoCo's spots and directional lights, its
-    headlight (a point light at the camera, see `RaytracedKinect.capture`) and ambient."""
+    """The scene's lights for the colour camera: MuJoCo's spot lamps (as lamp-sized disks)
+    and directional lights, its headlight (a point light at the camera, see
+    `RaytracedKinect.capture`) and ambient."""
     emitters: dict = {"ambient": {"type": "constant", "radiance": {
         "type": "rgb", "value": model.vis.headlight.ambient.tolist()}}}
     for light in np.flatnonzero(model.light_active):
@@ -38,13 +39,18 @@ def _emitters(mi, model: mujoco.MjModel, data: mujoco.MjData, config: RaytraceCo
                                          "irradiance": {"type": "rgb",
                                                         "value": [np.pi * d for d in diffuse]}}
         elif model.light_type[light] == mujoco.mjtLightType.mjLIGHT_SPOT:
+            # a lamp has a size: a disk facing its aim, as bright on its axis as the spot
+            # (intensity = radiance · π r²); glass mirrors it as a highlight, which a point
+            # light (a delta) would never show
+            radius = config.lamp_radius
             up = [0.0, 0.0, 1.0] if abs(direction[2]) < 0.99 else [1.0, 0.0, 0.0]
+            radiance = [config.lamp_power * d / (np.pi * radius ** 2) for d in diffuse]
             emitters[f"light{light}"] = {
-                "type": "spot", "cutoff_angle": float(model.light_cutoff[light]),
-                "beam_width": 0.75 * float(model.light_cutoff[light]),
-                "intensity": {"type": "rgb", "value": [config.lamp_power * d for d in diffuse]},
+                "type": "disk", "emitter": {"type": "area", "radiance": {
+                    "type": "rgb", "value": radiance}},
                 "to_world": mi.ScalarTransform4f().look_at(
-                    origin=position.tolist(), target=(position + direction).tolist(), up=up)}
+                    origin=position.tolist(), target=(position + direction).tolist(),
+                    up=up).scale([radius, radius, 1.0])}
     return emitters
 
 
