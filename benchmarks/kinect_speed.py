@@ -7,7 +7,8 @@ truth (geom and object ids, ideal depth, depth behind glass) through the full de
 Targets (issue 3): >= 25 frames/s at 640x480, and the sensor model's own cost <= 30 % of
 the rendering cost. `--raytraced` adds the ray-traced Kinect (`model="raytraced"`: IR image
 traced, depth matched and registered, colour path-traced, ground truth), timed after one
-warm-up frame (the JIT compiles its kernels then); target (issue 40): <= 4 s a 640x480 frame.
+warm-up frame, best of two runs of three (the JIT compiles kernels for the first few frames);
+target (issue 40): <= 4 s a 640x480 frame.
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def main() -> None:
     sensor.close()
     if args.raytraced:
         with KinectSensor(scene, args.width, args.height, model="raytraced") as traced:
-            rate = best_rate(lambda: traced.capture(data, rng), min(args.frames, 3), 1)
+            rate = best_rate(lambda: traced.capture(data, rng), min(args.frames, 3), 2)
             rates.append((f"ray-traced Kinect ({traced.variant}): IR traced + matched, colour "
                           "path-traced, ground truth", rate))
 

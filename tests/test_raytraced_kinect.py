@@ -178,3 +178,33 @@ def test_every_command_that_renders_takes_the_sensor(tmp_path):
     assert main(["capture", "--seed", "3", "--width", "80", "--height", "60", "--sensor",
                  "raytraced", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "seed0003_rgb.png").exists() and (tmp_path / "seed0003_depth.png").exists()
+
+
+@pytest.mark.parametrize("optics, message", [
+    ({"ior": 0.9}, r"optics\.ior: must lie in \(1\.0, 2\.5\]"),
+    ({"roughness": 0.1}, r"optics\.roughness: applies to specular objects, not glass"),
+    ({"albedo": 0.1}, r"optics"),
+])
+def test_object_optics_are_checked(optics, message):
+    from transgrasp_env.objects import ObjectDefinitionError, parse_definition
+
+    data = {"name": "vial", "optical_class": "glass",
+            "profile": {"points": [[0.01, 0.0], [0.01, 0.05]]}, "optics": optics}
+    with pytest.raises(ObjectDefinitionError, match=message):
+        parse_definition(data)
+
+
+def test_the_object_files_carry_their_optics():
+    from transgrasp_env.objects import load_object
+
+    assert load_object("beaker_250ml").ior == 1.47  # borosilicate
+    assert load_object("wine_glass").ior == 1.52  # soda-lime
+    assert 0.02 <= load_object("black_mug").infrared_albedo <= 0.05
+    assert load_object("white_mug").infrared_albedo > 0.8  # the colour's mean
+    assert load_object("steel_can").roughness < load_object("steel_thermos").roughness
+
+
+def test_ray_batches_come_in_few_sizes():
+    from transgrasp_env.sensors.raytrace.light_transport import padded_size
+
+    assert [padded_size(n) for n in (1, 1024, 1025, 4096, 4097)] == [1024, 1024, 2048, 4096, 8192]

@@ -43,6 +43,19 @@ def _np(value) -> np.ndarray:
     return value.numpy()
 
 
+def padded_size(count: int) -> int:
+    """`count` rounded up to a power of two (at least 1024): Dr.Jit compiles a kernel for
+    each array size it meets, so batches come in few sizes and frames reuse the kernels."""
+    return max(1024, 1 << max(count - 1, 1).bit_length())
+
+
+def _pad(values: np.ndarray, size: int, fill: float = 0.0) -> np.ndarray:
+    """`values` (N, ...) with rows of `fill` up to `size`, as a contiguous array."""
+    out = np.full((size,) + values.shape[1:], fill, values.dtype)
+    out[:len(values)] = values
+    return out
+
+
 def _evaluate(*values) -> None:
     """Runs the kernel that computes `values` at once (Dr.Jit is lazy: reading each alone
     would trace the rays again for each)."""
@@ -64,7 +77,9 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
     context = mi.BSDFContext()
     parts = []
     for _ in range(max_bounces + 1):
-        ray = mi.Ray3f(mi.Point3f(origin.T), mi.Vector3f(direction.T))
+        count, size = len(lanes), padded_size(len(lanes))
+        # the padding rays start far off and point away from everything: they meet nothing
+        ray = mi.Ray3f(mi.Point3f(_pad(origin, size, 1e7).T), mi.Vector3f(_pad(direction, size, 1.0).T))
         si = scene.ray_intersect(ray)
         bsdf = si.bsdf(ray)
         flags = bsdf.flags()
@@ -73,8 +88,8 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
         is_glossy = mi.has_flag(flags, mi.BSDFFlags.Glossy)
         albedo = bsdf.eval_diffuse_reflectance(si, is_valid)
         _evaluate(si, bsdf, is_valid, is_delta, is_glossy, albedo)
-        valid, delta = _np(is_valid), _np(is_delta)
-        length = length + np.where(valid, _np(si.t), 0.0).astype(np.float32)
+        valid, delta = _np(is_valid)[:count], _np(is_delta)[:count]
+        length = length + np.where(valid, _np(si.t)[:count], 0.0).astype(np.float32)
         ended = np.flatnonzero(valid & ~delta)
         if len(ended):
             parts.append((lanes[ended], _np(si.p).T[ended], origin[ended], direction[ended],
@@ -83,9 +98,9 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
         going = np.flatnonzero(valid & delta)
         if len(going) == 0:
             break
-        samples = rng.random((3, len(lanes)), dtype=np.float32)
+        samples = _pad(rng.random((3, count), dtype=np.float32).T, size).T
         sample, weight = bsdf.sample(context, si, mi.Float(samples[0]),
-                                     mi.Point2f(samples[1:]), mi.Bool(valid & delta))
+                                     mi.Point2f(samples[1:]), mi.Bool(_pad(valid & delta, size)))
         onward = si.spawn_ray(si.to_world(sample.wo))
         _evaluate(onward, weight)
         lanes, length = lanes[going], length[going]
@@ -129,14 +144,15 @@ def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
     value = np.where(cos_light * cos_view > 0, camera.albedo[hit] / np.pi * np.abs(cos_light), 0.0)
     glossy = np.flatnonzero(camera.glossy[hit])
     if len(glossy):  # rough metal: Mitsuba's own eval, at the camera's last segment traced again
-        pick = hit[glossy]
-        ray = mi.Ray3f(mi.Point3f(camera.origin[pick].T), mi.Vector3f(camera.direction[pick].T))
+        pick, size = hit[glossy], padded_size(len(glossy))
+        ray = mi.Ray3f(mi.Point3f(_pad(camera.origin[pick], size, 1e7).T),
+                       mi.Vector3f(_pad(camera.direction[pick], size, 1.0).T))
         si = scene.ray_intersect(ray)
         bsdf = si.bsdf(ray)
-        to_light = si.to_local(mi.Vector3f(-dots.direction[near[glossy]].T))
+        to_light = si.to_local(mi.Vector3f(_pad(-dots.direction[near[glossy]], size, 1.0).T))
         evaluated = bsdf.eval(mi.BSDFContext(), si, to_light, si.is_valid())
         _evaluate(evaluated)
-        value[glossy] = np.nan_to_num(_np(evaluated)[0])
+        value[glossy] = np.nan_to_num(_np(evaluated)[0][:len(glossy)])
     return np.bincount(hit, weights=irradiance * value, minlength=len(camera.ray))
 
 
