@@ -208,3 +208,22 @@ def test_ray_batches_come_in_few_sizes():
     from transgrasp_env.sensors.raytrace.light_transport import padded_size
 
     assert [padded_size(n) for n in (1, 1024, 1025, 4096, 4097)] == [1024, 1024, 2048, 4096, 8192]
+
+
+def test_a_pooled_scene_switch_gives_the_frame_a_fresh_sensor_gives():
+    from transgrasp_env.scene.pool import ScenePool
+
+    pool = ScenePool()
+    first = pool.scene(11)
+    data = mujoco.MjData(first.model)
+    first.reset(data)
+    with KinectSensor(first, 80, 60, model="raytraced") as sensor:
+        sensor.capture(data, np.random.default_rng(0))
+        second = pool.scene(12)
+        second.reset(data)
+        sensor.set_scene(second, pool.texture_id)
+        switched = sensor.capture(data, np.random.default_rng(1))
+    with KinectSensor(second, 80, 60, model="raytraced") as fresh:
+        expected = fresh.capture(data, np.random.default_rng(1))
+    for name in ("rgb", "depth", "ir"):
+        np.testing.assert_array_equal(getattr(switched, name), getattr(expected, name))

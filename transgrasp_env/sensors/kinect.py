@@ -50,6 +50,7 @@ class KinectSensor:
         if self.config.model == "raytraced":
             mitsuba()  # a missing extra or libLLVM is named now, not at the first capture
         self._raytraced: RaytracedKinect | None = None
+        self._raytraced_stale = False
         self.camera = camera
         self.width, self.height = int(width), int(height)
         self.K = camera_intrinsics(scene.model, camera, self.width, self.height)
@@ -79,7 +80,7 @@ class KinectSensor:
                              "KinectSensor for another model")
         self.scene = scene
         self._read_scene(scene)
-        self._raytraced = None  # its Mitsuba scenes are made anew at the next capture
+        self._raytraced_stale = True  # its Mitsuba scenes are made anew at the next capture
         if texture is not None and self._renderer is not None:
             self._renderer.upload_texture(texture)
 
@@ -148,6 +149,9 @@ class KinectSensor:
             self._raytraced = RaytracedKinect(self.scene, data, self.K, self.width, self.height,
                                               config.baseline, config.min_range,
                                               config.max_range)
+        elif self._raytraced_stale:  # another scene in the same model (the reference stays)
+            self._raytraced.set_scene(self.scene, data)
+        self._raytraced_stale = False
         rgb, depth, ir = self._raytraced.capture(data, world_from_camera, rng)
         if self.config.rgb_noise > 0:
             rgb = self._with_sensor_noise(rgb, rng)
