@@ -165,6 +165,11 @@ def test_a_raytraced_data_set_saves_the_ir_images_the_same_on_any_workers(tmp_pa
     for name in sorted(p.relative_to(one) for p in one.rglob("*.png")):
         assert (one / name).read_bytes() == (two / name).read_bytes(), name
 
+    (one / irs[0]).write_bytes(b"")  # a lost IR image: the resume redoes its scene
+    with pytest.warns(UserWarning):
+        write_dataset(config, one)
+    assert (one / irs[0]).read_bytes() == (two / irs[0]).read_bytes()
+
 
 def test_every_command_that_renders_takes_the_sensor(tmp_path):
     from transgrasp.cli import build_parser

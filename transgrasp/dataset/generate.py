@@ -332,8 +332,8 @@ def scene_is_whole(record: dict, config: DatasetConfig, out: Path) -> bool:
     images = [str(i) for i in range(config.views)]
     if set(gts) != set(images) or sum(map(len, gts.values())) != record["annotations"]:
         return False
-    files = [folder / kind / f"{int(i):06d}.png" for i in images
-             for kind in ("rgb", "depth", "depth_ideal")]
+    kinds = ("rgb", "depth", "depth_ideal") + (("ir",) if config.kinect.model == "raytraced" else ())
+    files = [folder / kind / f"{int(i):06d}.png" for i in images for kind in kinds]
     files += [folder / kind / f"{int(i):06d}_{k:06d}.png" for i in images
               for k in range(len(gts[i])) for kind in ("mask", "mask_visib")]
     return all(_png_whole(path) for path in files)
