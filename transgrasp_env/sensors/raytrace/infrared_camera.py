@@ -12,6 +12,9 @@ from transgrasp_env.sensors.raytrace.light_transport import (gather_dots, pixel_
 from transgrasp_env.sensors.raytrace.raytrace_config import RaytraceConfig
 
 
+REFERENCE_PEAK = 240.0  # grey level of a dot's peak in the reference image
+
+
 class InfraredCamera:
     """IR camera with intrinsics `K` and the projector `baseline` m along its optical +x,
     both looking the same way; the projector casts the fixed dot pattern."""
@@ -47,10 +50,12 @@ class InfraredCamera:
         image = np.bincount(pixel[seen.ray], weights=radiance, minlength=self.width * self.height)
         return (image / (len(pixel) // (self.width * self.height))).reshape(self.height, self.width).astype(np.float32)
 
-    def exposed(self, radiance: np.ndarray, rng: np.random.Generator | None) -> np.ndarray:
-        """The 8-bit IR image: gain, photon and read noise (none if `rng` is None), clipping."""
+    def exposed(self, radiance: np.ndarray, rng: np.random.Generator | None,
+                gain: float | None = None) -> np.ndarray:
+        """The 8-bit IR image: `gain` (default `ir_gain`), photon and read noise (none if
+        `rng` is None), clipping."""
         config = self.config
-        grey = radiance * np.float32(config.ir_gain)
+        grey = radiance * np.float32(config.ir_gain if gain is None else gain)
         if rng is not None:
             noise = rng.standard_normal((2,) + grey.shape).astype(np.float32)
             grey = (grey + np.sqrt(config.ir_shot_noise * grey) * noise[0]
@@ -59,11 +64,12 @@ class InfraredCamera:
 
     def reference(self, mi: ModuleType) -> np.ndarray:
         """The pattern's 8-bit image on a white wall `reference_distance` ahead, noise-free
-        (what a Kinect stores at calibration)."""
+        and exposed so that a dot's peak is `REFERENCE_PEAK` whatever the camera's gain
+        (what a Kinect stores at calibration: never saturated)."""
         distance, half = self.config.reference_distance, 20.0
         wall = {"type": "rectangle", "to_world": mi.ScalarTransform4f().translate(
                     [0.0, 0.0, distance]).scale([half, half, 1.0]),
                 "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [1.0] * 3}}}}
         scene = mi.load_dict({"type": "scene", "wall": wall})
         radiance = self.radiance(mi, scene, np.eye(4), np.random.default_rng(0))
-        return self.exposed(radiance, None)
+        return self.exposed(radiance, None, REFERENCE_PEAK * distance ** 2)

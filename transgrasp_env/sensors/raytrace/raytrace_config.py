@@ -36,12 +36,13 @@ class RaytraceConfig:
     uniqueness: float = 0.9  # a second peak above this share of the best: no reading
     # colour camera
     colour_samples: int = 12
-    colour_max_depth: int = 6
+    colour_max_depth: int = 12
     # MuJoCo's lamps do not fade with distance; Mitsuba's do: a lamp of MuJoCo diffuse 1.0
     # becomes a spot of this intensity, about as bright on the table ~2.3 m away
     lamp_power: float = 3.0
     lamp_radius: float = 0.25  # m: a ceiling lamp's diffuser
-    headlight_power: float = 1.0  # the MuJoCo headlight, a point light at the camera
+    ceiling_radius: float = 1.0  # m: a directional light as a ceiling panel
+    headlight_power: float = 1.0  # the MuJoCo headlight, added to the ambient light
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -25,32 +25,46 @@ def _look_at(mi, world_from_camera: np.ndarray):
                                           up=(-world_from_camera[:3, 1]).tolist())
 
 
+def _disk(mi, position: np.ndarray, direction: np.ndarray, radius: float,
+          radiance: list[float]) -> dict:
+    """A disk area emitter of `radius` at `position`, facing `direction`."""
+    up = [0.0, 0.0, 1.0] if abs(direction[2]) < 0.99 else [1.0, 0.0, 0.0]
+    return {"type": "disk", "emitter": {"type": "area", "radiance": {"type": "rgb",
+                                                                     "value": radiance}},
+            "to_world": mi.ScalarTransform4f().look_at(
+                origin=position.tolist(), target=(position + direction).tolist(),
+                up=up).scale([radius, radius, 1.0])}
+
+
 def _emitters(mi, model: mujoco.MjModel, data: mujoco.MjData, config: RaytraceConfig) -> dict:
-    """The scene's lights for the colour camera: MuJoCo's spot lamps (as lamp-sized disks)
-    and directional lights, its headlight (a point light at the camera, see
-    `RaytracedKinect.capture`) and ambient."""
+    """The scene's lights for the colour camera. MuJoCo's lights cast no shadow through
+    glass in a path tracer if they are deltas (a point or direction can never be hit
+    through a refracting surface), so each becomes a lamp with a size: spot lamps disks of
+    `lamp_radius`, directional lights a ceiling panel of `ceiling_radius` as bright on the
+    table below it, and the headlight (a fill light from the camera, shadowless in
+    MuJoCo) joins the ambient light, a constant environment."""
+    ambient = model.vis.headlight.ambient + config.headlight_power * model.vis.headlight.diffuse
     emitters: dict = {"ambient": {"type": "constant", "radiance": {
-        "type": "rgb", "value": model.vis.headlight.ambient.tolist()}}}
+        "type": "rgb", "value": ambient.tolist()}}}
+    table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "table_top")
+    table_z = float(data.geom_xpos[table][2]) if table >= 0 else 0.0
     for light in np.flatnonzero(model.light_active):
         diffuse = model.light_diffuse[light].tolist()
         position, direction = data.light_xpos[light], data.light_xdir[light]
         if model.light_type[light] == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL:
-            emitters[f"light{light}"] = {"type": "directional", "direction": direction.tolist(),
-                                         "irradiance": {"type": "rgb",
-                                                        "value": [np.pi * d for d in diffuse]}}
+            # irradiance π·diffuse on the table below: E = π L R² / (R² + H²)
+            radius = config.ceiling_radius
+            height = max(float(position[2]) - table_z, radius)
+            scale = (radius ** 2 + height ** 2) / radius ** 2
+            emitters[f"light{light}"] = _disk(mi, position, direction, radius,
+                                              [d * scale for d in diffuse])
         elif model.light_type[light] == mujoco.mjtLightType.mjLIGHT_SPOT:
-            # a lamp has a size: a disk facing its aim, as bright on its axis as the spot
-            # (intensity = radiance · π r²); glass mirrors it as a highlight, which a point
-            # light (a delta) would never show
+            # as bright on its axis as the spot (intensity = radiance · π r²); glass mirrors
+            # it as a highlight
             radius = config.lamp_radius
-            up = [0.0, 0.0, 1.0] if abs(direction[2]) < 0.99 else [1.0, 0.0, 0.0]
-            radiance = [config.lamp_power * d / (np.pi * radius ** 2) for d in diffuse]
-            emitters[f"light{light}"] = {
-                "type": "disk", "emitter": {"type": "area", "radiance": {
-                    "type": "rgb", "value": radiance}},
-                "to_world": mi.ScalarTransform4f().look_at(
-                    origin=position.tolist(), target=(position + direction).tolist(),
-                    up=up).scale([radius, radius, 1.0])}
+            emitters[f"light{light}"] = _disk(
+                mi, position, direction, radius,
+                [config.lamp_power * d / (np.pi * radius ** 2) for d in diffuse])
     return emitters
 
 
@@ -77,11 +91,8 @@ class RaytracedKinect:
                   "film": {"type": "hdrfilm", "width": self.width, "height": self.height,
                            "rfilter": {"type": "box"}, "pixel_format": "rgb"},
                   "sampler": {"type": "multijitter", "sample_count": self.config.colour_samples}}
-        headlight = model.vis.headlight.diffuse
         extra = {"integrator": {"type": "path", "max_depth": self.config.colour_max_depth},
                  "colour_camera": camera,
-                 "headlight": {"type": "point", "position": [0.0, 0.0, 0.0], "intensity": {
-                     "type": "rgb", "value": [self.config.headlight_power * h for h in headlight]}},
                  **_emitters(mi, model, data, self.config)}
         self._ir = MitsubaScene(mi, scene, infrared=True)
         self._colour = MitsubaScene(mi, scene, infrared=False, extra=extra)
@@ -110,7 +121,6 @@ class RaytracedKinect:
         self._colour.update(data)
         params = self._colour.params
         params["colour_camera.to_world"] = mi.Transform4f(_look_at(mi, world_from_camera).matrix)
-        params["headlight.position"] = mi.Point3f(*world_from_camera[:3, 3].tolist())
         params.update()
         image = mi.render(self._colour.scene, params, seed=int(rng.integers(2**31)),
                           spp=config.colour_samples)
