@@ -19,7 +19,7 @@ import numpy as np
 
 from perception import DepthCompleter, ObjectEstimate, PoseModel, detect, estimate_poses
 from perception.methods import checked_depth
-from perception.detection import Detection, TablePlane, look_for
+from perception.detection import Detection, DetectionConfig, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import (MAX_OBSTACLES, Choice, GraspPlan, GraspPlanner, Obstacle,
                                     PlanFailure, arms_for, base_front, path_length)
@@ -66,6 +66,8 @@ class PerceivedPolicyConfig:
     # (m narrower, m lower): where every grasp is blocked, each region's bounding cylinder
     # is taken so much smaller, step by step, and planned again (lone black or steel
     # distractors come out 2-3 mm wider and 0.8-3.2 cm taller, median per kind)
+    detection: DetectionConfig = DetectionConfig()  # the detector's thresholds: those
+    # tuned for the Kinect that makes the frames (`DetectionConfig.for_sensor`)
 
     def __post_init__(self) -> None:
         for name in ("table_thickness", "table_margin", "look_beyond", "unseen_back",
@@ -209,11 +211,12 @@ class PerceptionGraspPolicy:
         base_from_camera = np.asarray(observation["camera_pose"], dtype=float)
         world_from_base = np.asarray(observation["base_pose"], dtype=float)
         world_from_camera = world_from_base @ base_from_camera
-        detection = detect(rgb, depth, K, models=self.models)
+        detection = detect(rgb, depth, K, models=self.models, config=self.config.detection)
         estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,
                                    detection=detection)
         if self.target != "nearest" and all(e.model != self.target for e in estimates):
-            looked = look_for(detection, K, self.models, self.target)  # glass hidden in glass
+            looked = look_for(detection, K, self.models, self.target,  # glass hidden in glass
+                              self.config.detection)
             if looked is not detection:
                 detection = looked
                 estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,

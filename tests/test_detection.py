@@ -307,6 +307,64 @@ def test_a_glass_hole_alone_is_not_split() -> None:
     assert split_holes(holes, rgb, plane.height_map(depth, K), CONFIG) == holes
 
 
+def test_scattered_wrong_readings_on_glass_do_not_split_it_once_opened() -> None:
+    """Refracting glass gives a few readings far off the table inside its hole (the
+    ray-traced Kinect's): as single pixels they are no surface, so with
+    `split_surface_opening` the hole stays whole; without it they cut it up."""
+    depth, _, _ = _plane_depth()
+    rgb = textured_background()
+    glass = disc(240, 320, 160, 120, 25)
+    rgb[glass] = (rgb[glass] * 0.85).astype(np.uint8)
+    observed = depth.copy()
+    observed[glass] = np.nan
+    rows, cols = np.nonzero(glass)
+    stray = np.random.default_rng(0).choice(len(rows), 40, replace=False)
+    observed[rows[stray], cols[stray]] = depth[rows[stray], cols[stray]] - 0.1  # 10 cm up
+    plane = fit_table_plane(depth, K, CONFIG)
+    height = plane.height_map(observed, K)
+    holes = depth_holes(observed, CONFIG, CONFIG.min_area)
+    assert len(holes) == 1 and _iou(holes[0].mask, glass) > 0.9
+    opened = dataclasses.replace(CONFIG, split_surface_opening=1)
+    assert split_holes(holes, rgb, height, opened) == holes
+    pieces = split_holes(holes, rgb, height, CONFIG)
+    assert all(_iou(p.mask, glass) < 0.8 for p in pieces)  # cut up, or all taken for opaque
+
+
+@pytest.mark.parametrize("blind", ["side band", "far region"])
+def test_a_glass_hole_joined_to_where_the_sensor_sees_nothing_stands_apart(blind: str) -> None:
+    """The band registration leaves at the image's side, and a region far larger than any
+    object (a floor too far to read), are no candidates; a glass's hole joined to one is
+    cut from it (the ray-traced sensor's thresholds)."""
+    depth, _, _ = _plane_depth()
+    glass = np.zeros(depth.shape, bool)  # a glass by the right band, or a tube 14 px wide
+    if blind == "side band":
+        glass |= disc(240, 320, 290, 150, 22)
+    else:
+        glass[70:140, 150:164] = True
+    unseen = np.zeros(depth.shape, bool)
+    if blind == "side band":
+        unseen[:, 306:] = True
+    else:
+        unseen[:80] = True
+    depth[glass | unseen] = np.nan
+    config = DetectionConfig.for_sensor("raytraced")
+    joined = depth_holes(depth, CONFIG, CONFIG.min_area)
+    assert max(_iou(h.mask, glass) for h in joined) < 0.5  # one hole with the unseen region
+    holes = depth_holes(depth, config, config.min_area, exclude_blind=True)
+    assert max(_iou(h.mask, glass) for h in holes) > 0.75
+    assert all(np.count_nonzero(h.mask & unseen) < 0.2 * np.count_nonzero(glass) for h in holes)
+
+
+def test_detection_thresholds_are_tuned_per_sensor() -> None:
+    assert DetectionConfig.for_sensor("fast") == DetectionConfig()
+    raytraced = DetectionConfig.for_sensor("raytraced")
+    assert raytraced != DetectionConfig() and raytraced.split_surface_opening > 0
+    with pytest.raises(ValueError, match="no detection thresholds tuned for sensor 'kinect2'"):
+        DetectionConfig.for_sensor("kinect2")
+    with pytest.raises(ValueError, match="split_surface_opening"):
+        DetectionConfig(split_surface_opening=-1)
+
+
 # --- known models: overlapping glass (ADDED) ---------------------------------------------
 
 BEAKER = PoseModel.from_profile("beaker", np.array([[0.035, 0.0], [0.035, 0.095]]))

@@ -98,13 +98,15 @@ def _detect(args: argparse.Namespace) -> int:
 
     from perception import (detect, detection_to_json, estimate_poses, estimates_to_json,
                             overlay_picture, pose_picture, read_rgbd)
+    from perception.detection import DetectionConfig
     from transgrasp_env.objects import glass_pose_models
 
     frame = read_rgbd(args.rgb, args.depth, args.intrinsics)
     models = ()
     if args.models:
         models = glass_pose_models("all" if args.models == ["all"] else args.models)
-    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models)
+    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models,
+                       config=DetectionConfig.for_sensor(args.sensor))
     result = detection_to_json(detection)
     picture = overlay_picture(frame.rgb, detection)
     estimates = []
@@ -346,6 +348,9 @@ def _add_frame_commands(commands) -> None:
                         help="16-bit depth PNG in millimetres, 0 = no reading")
     detect.add_argument("--intrinsics", type=Path, required=True, help='JSON with "K" (3x3)')
     detect.add_argument("--method", default="thesis", choices=["thesis", "lysenkov"])
+    detect.add_argument("--sensor", default="fast", choices=["fast", "raytraced"],
+                        help="use the thesis method's thresholds as tuned on this Kinect "
+                             "model's frames (DetectionConfig.for_sensor)")
     detect.add_argument("--models", nargs="+", default=[], metavar="OBJECT",
                         help="glass objects that may be in view (library names or object "
                              "files, or 'all' for every glass object of the library): the "

@@ -24,7 +24,9 @@ import imageio.v3 as iio
 import numpy as np
 
 from perception import overlay_picture, pose_picture
-from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
+from perception.detection import DetectionConfig
+from policies import (MAX_ACTIONS, OracleGraspPolicy, PerceivedPolicyConfig,
+                      PerceptionGraspPolicy)
 from transgrasp.plugins import is_plugin, load_factory
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.sensors.preview import depth_picture
@@ -122,7 +124,9 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
                    "grasp_view", render_width=width, render_height=height // 2, target=target,
                    object_ranges=None if target_range is None else {target: target_range},
                    arm=arm, base_motion=base_motion, kinect_config={"model": sensor})
-    perception = PerceptionGraspPolicy(target=target, arm=arm, base_motion=base_motion)
+    perception = PerceptionGraspPolicy(
+        target=target, arm=arm, base_motion=base_motion,
+        config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(sensor)))
     oracle = OracleGraspPolicy(arm=arm, base_motion=base_motion)
     plugin = (load_factory(policy)(target=target, arm=arm, base_motion=base_motion)
               if is_plugin(policy) else None)

@@ -2,6 +2,11 @@
 
 Glass returns no structured-light reading, so every hole in the depth image is a candidate:
 invalid depth -> morphological opening/closing -> connected components -> drop small ones.
+
+ADDED (off by default; on in the ray-traced sensor's thresholds): where the sensor sees
+nothing at all — the band at the image's side that registration leaves, and regions far
+larger than any object (a far floor it cannot read) — is no candidate, and a glass's hole
+joined to such a region is cut from it where it is narrow (`blind_regions`).
 """
 
 from __future__ import annotations
@@ -56,13 +61,48 @@ def _filled(component: np.ndarray) -> np.ndarray:
     return out.astype(bool) | component
 
 
+def side_bands(invalid: np.ndarray, min_share: float) -> np.ndarray:
+    """The columns, from the left and the right border inwards, where at least `min_share`
+    of the rows have no reading: the band that registration leaves at the image's side."""
+    share = invalid.mean(axis=0)
+    band = np.zeros(invalid.shape, bool)
+    for columns in (range(invalid.shape[1]), range(invalid.shape[1] - 1, -1, -1)):
+        for column in columns:
+            if share[column] < min_share:
+                break
+            band[:, column] = True
+    return band
+
+
+def blind_regions(mask: np.ndarray, config: DetectionConfig) -> np.ndarray:
+    """Where the sensor sees nothing: the side bands, and the broad cores of holes far
+    larger than any object (`blind_min_share` of the image), so that a narrower hole
+    joined to one (a glass standing before a far region without depth) stands apart."""
+    blind = (side_bands(mask, config.blind_band_share) if config.blind_band_share
+             else np.zeros(mask.shape, bool))
+    if not config.blind_min_share:
+        return blind
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(
+        (mask & ~blind).astype(np.uint8), 8)
+    big = np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] >= config.blind_min_share * mask.size) + 1
+    if len(big):
+        side = 2 * int(config.blind_core_fraction * mask.shape[1] / 2) + 1
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (side, side))
+        core = cv2.morphologyEx(np.isin(labels, big).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+        blind |= cv2.dilate(core, _KERNEL, iterations=2).astype(bool)
+    return blind
+
+
 def depth_holes(depth: np.ndarray, config: DetectionConfig, min_area: int,
-                min_contour_points: int = 0) -> list[DepthHole]:
-    """Connected regions of missing depth of at least `min_area` px (and contour points)."""
+                min_contour_points: int = 0, exclude_blind: bool = False) -> list[DepthHole]:
+    """Connected regions of missing depth of at least `min_area` px (and contour points);
+    with `exclude_blind`, outside the regions where the sensor sees nothing."""
     invalid = invalid_depth_mask(depth)
     if not invalid.any() or invalid.all():
         return []
     mask = clean_mask(invalid, config)
+    if exclude_blind and (config.blind_band_share or config.blind_min_share):
+        mask &= ~blind_regions(mask, config)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), 8)
     holes: list[DepthHole] = []
     for label in range(1, count):

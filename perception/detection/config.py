@@ -23,6 +23,11 @@ class DetectionConfig:
     min_contour_points: int = 50  # thesis code: contours under 50 points are dropped
     baseline_min_area: int = 40  # Lysenkov: components under 40 px are dropped
     min_area: int = 150  # CHANGED: also drop areas under 150 px (objects of interest >= 200 px)
+    blind_band_share: float = 0.0  # ADDED: side columns with this share of rows unread are
+    # the band registration leaves, no candidate (0: off)
+    blind_min_share: float = 0.0  # ADDED: a hole this share of the image is a region the
+    # sensor does not see (a far floor); its broad core is no candidate (0: off)
+    blind_core_fraction: float = 0.06  # ADDED: ... "broad" is this share of the image width
 
     # --- highlights --------------------------------------------------------------------
     highlight_residual_jump: float = 500.0  # thesis code: residual jump > 500
@@ -37,6 +42,8 @@ class DetectionConfig:
     split_median_px: int = 5  # ADDED: median filter (odd px) on that difference
     split_surface_height: float = 0.04  # ADDED: m above the table: a reading on an object
     split_min_fraction: float = 0.1  # ADDED: split only when this much of a hole is opaque
+    split_surface_opening: int = 0  # ADDED: 3x3 openings of those readings before they
+    # count (scattered wrong readings on refracting glass are no surface)
 
     # --- glass in front of glass, with known models (ADDED, `model_fit.py`) -------------
     overlap_fit_size: int = 64  # ADDED: px of a silhouette's longer side in the model fit
@@ -110,6 +117,16 @@ class DetectionConfig:
     plane_seed: int = 0  # RANSAC's generator seed: same frame, same plane
 
     @classmethod
+    def for_sensor(cls, sensor: str) -> "DetectionConfig":
+        """The thresholds as tuned on one sensor's frames: "fast" (the simulator's rules;
+        the defaults) or "raytraced" (the ray-traced Kinect, seeds 9000–9019, where
+        refracting glass gives scattered wrong readings and darker, noisier colour)."""
+        if sensor not in SENSOR_PRESETS:
+            raise ValueError(f"no detection thresholds tuned for sensor {sensor!r}; "
+                             f"choose one of {tuple(SENSOR_PRESETS)}")
+        return replace(cls(), **SENSOR_PRESETS[sensor])
+
+    @classmethod
     def as_written(cls) -> "DetectionConfig":
         """The thesis's recipe as its text and code have it: its GrabCut seed, its 0.6
         score threshold, and none of the steps marked ADDED or CHANGED here (no hole
@@ -124,6 +141,7 @@ class DetectionConfig:
     def __post_init__(self) -> None:
         for name in ("opening_iterations", "closing_iterations", "min_contour_points",
                      "baseline_min_area", "min_area", "highlight_dilation",
+                     "split_surface_opening",
                      "baseline_erosion_iterations", "baseline_dilation_iterations",
                      "min_see_through_readings"):
             if getattr(self, name) < 0:
@@ -146,7 +164,8 @@ class DetectionConfig:
         if self.overlap_fit_size < 8:
             raise ValueError(f"DetectionConfig.overlap_fit_size must be >= 8 px, got "
                              f"{self.overlap_fit_size}")
-        for name in ("overlap_min_exclusive", "overlap_min_residual", "overlap_front_min_fit",
+        for name in ("blind_band_share", "blind_min_share", "blind_core_fraction",
+                     "overlap_min_exclusive", "overlap_min_residual", "overlap_front_min_fit",
                      "overlap_front_min_gain", "look_for_min_gain", "look_for_min_fit",
                      "look_for_join_min_fit",
                      "overlap_residual_exclusive", "overlap_other_first", "overlap_other_gain",
@@ -162,3 +181,12 @@ class DetectionConfig:
             raise ValueError("DetectionConfig.see_through_tolerance must be > 0")
         if not 0 <= self.highlight_min_threshold <= 254:
             raise ValueError("DetectionConfig.highlight_min_threshold must be in 0..254")
+
+
+# DetectionConfig.for_sensor: what each sensor's tuning changed from the defaults
+SENSOR_PRESETS: dict[str, dict] = {
+    "fast": {},
+    "raytraced": {"blind_band_share": 0.8, "blind_min_share": 0.06, "split_surface_opening": 1,
+                  "split_lightness": 120.0, "closing_iterations": 0, "overlap_min_fit": 0.55,
+                  "min_see_through": 0.1},
+}

@@ -127,7 +127,8 @@ def _detect_thesis(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, config: De
     """The thesis method, stage by stage (each timed): depth holes, the table, hole
     splitting, highlights, GrabCut, the transparency score, and with models the fit."""
     clock = time.perf_counter()
-    holes = depth_holes(depth, config, config.min_area, config.min_contour_points)
+    holes = depth_holes(depth, config, config.min_area, config.min_contour_points,
+                        exclude_blind=True)
     timings["candidates"] = time.perf_counter() - clock
 
     clock = time.perf_counter()

@@ -81,6 +81,10 @@ def opaque_pixels(rgb: np.ndarray, inside: np.ndarray, height: np.ndarray | None
     if config.split_surface_height > 0 and readings is not None:
         surface = readings & (height > config.split_surface_height)
         table = readings & ~surface
+        if config.split_surface_opening:  # a surface is a patch of readings, not the
+            # scattered wrong ones that refracting glass gives
+            surface = cv2.morphologyEx(surface.astype(np.uint8), cv2.MORPH_OPEN, _KERNEL,
+                                       iterations=config.split_surface_opening).astype(bool)
         if np.count_nonzero(surface) >= 10 and np.count_nonzero(table) >= 10:
             to_surface = cv2.distanceTransform((~surface).astype(np.uint8), cv2.DIST_L2, 3)
             to_table = cv2.distanceTransform((~table).astype(np.uint8), cv2.DIST_L2, 3)

@@ -39,21 +39,22 @@ THESIS_TABLE_6_1 = {"lysenkov": {"recall": 0.8611, "precision": 0.3824},
 
 class EvalMethod(NamedTuple):
     """What one evaluated method runs: detect()'s method, whether it is given the glass
-    objects' models, and its settings."""
+    objects' models, and its settings (None: those tuned for the frames' sensor,
+    `DetectionConfig.for_sensor`)."""
 
     label: str
     detector: str
     with_models: bool
-    config: DetectionConfig
+    config: DetectionConfig | None
 
 
 EVAL_METHODS = {
     "thesis_as_written": EvalMethod("thesis recipe as written (its 0.6 threshold, its GrabCut "
                                     "seed, none of our tests)", "thesis", False,
                                     DetectionConfig.as_written()),
-    "thesis": EvalMethod("thesis method (ours, model-free)", "thesis", False, DetectionConfig()),
+    "thesis": EvalMethod("thesis method (ours, model-free)", "thesis", False, None),
     "thesis_models": EvalMethod("thesis method + known glass objects (ours)", "thesis", True,
-                                DetectionConfig()),
+                                None),
     "lysenkov": EvalMethod("Lysenkov et al. (baseline)", "lysenkov", False, DetectionConfig()),
 }
 
@@ -78,15 +79,17 @@ def method_stem(method: str) -> str:
 
 
 def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
-               models: Sequence[PoseModel] | None = None) -> Detection:
+               models: Sequence[PoseModel] | None = None, sensor: str = "fast") -> Detection:
     """Detection by one of `EVAL_METHODS` (with the thesis's five glass models unless
-    `models` are given, for the methods that use them), or by a `perception.Detector` named
-    by its import path (`FILE.py:factory`, `module:factory`), its result checked."""
+    `models` are given, for the methods that use them; ours with the thresholds tuned for
+    `sensor`), or by a `perception.Detector` named by its import path (`FILE.py:factory`,
+    `module:factory`), its result checked."""
     if is_plugin(method):
         return checked_detection(load_method(method)(rgb, depth, K), depth.shape, method)
     spec = EVAL_METHODS[method]
     chosen = (glass_models() if models is None else tuple(models)) if spec.with_models else ()
-    return detect(rgb, depth, K, method=spec.detector, config=spec.config, models=chosen)
+    config = spec.config or DetectionConfig.for_sensor(sensor)
+    return detect(rgb, depth, K, method=spec.detector, config=config, models=chosen)
 
 
 @dataclass(frozen=True)
@@ -227,7 +230,8 @@ def evaluate_scene(seed: int, config: DetectionEvalConfig) -> dict:
     for method in config.methods:
         start = time.perf_counter()
         with in_scene(f"scene {seed}"):
-            detection = run_method(method, frame.rgb, frame.depth, frame.K)
+            detection = run_method(method, frame.rgb, frame.depth, frame.K,
+                                   sensor=config.sensor)
         counts = match_candidates([c.mask for c in detection.candidates], truth.object_ids,
                                   glass, opaque, config.iou_threshold)
         counts["seconds"] = time.perf_counter() - start

@@ -23,7 +23,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from policies import MAX_ACTIONS, OracleGraspPolicy, PerceptionGraspPolicy
+from policies import (MAX_ACTIONS, OracleGraspPolicy, PerceivedPolicyConfig,
+                      PerceptionGraspPolicy)
+from perception.detection import DetectionConfig
 from perception.depth_completion import COMPLETERS
 from perception.methods import MethodError
 from transgrasp_env.control import PlanFailure
@@ -148,8 +150,9 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
         completer = None
         if config.completer:
             completer = COMPLETERS.get(config.completer) or load_method(config.completer)
-        policy = PerceptionGraspPolicy(target=target, arm=config.arm,
-                                       base_motion=config.base_motion, completer=completer)
+        policy = PerceptionGraspPolicy(
+            target=target, arm=config.arm, base_motion=config.base_motion, completer=completer,
+            config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(config.sensor)))
     drives, contacts = 0, 0
     owners: dict[int, bool] = {}  # whether each object perceived this episode is the target
     for _ in range(MAX_ACTIONS):

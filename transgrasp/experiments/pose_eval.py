@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from perception import detect, estimate_poses
+from perception.detection import DetectionConfig
 from perception.pose import METHODS as POSE_METHODS
 from perception.methods import checked_estimates
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
@@ -84,7 +85,8 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
     truth = frame.ground_truth
     glass = glass_in_view(frame, detection_config)
     start = time.perf_counter()
-    detection = detect(frame.rgb, frame.depth, frame.K, models=models)
+    detection = detect(frame.rgb, frame.depth, frame.K, models=models,
+                       config=DetectionConfig.for_sensor(config.sensor))
     detect_seconds = time.perf_counter() - start
     masks = [c.mask for c in detection.candidates]
     matched = match_to_glass(masks, truth.object_ids, glass, detection_config.iou_threshold)
