@@ -111,6 +111,10 @@ def test_a_raytraced_frame_of_a_scene_has_holes_on_glass_and_reads_the_table():
     assert np.isfinite(frame.depth[table]).mean() > 0.8
     error = np.abs(frame.depth - truth.ideal_depth)[table]
     assert np.nanmedian(error) < 0.01
+    # lamps with a size light the table through glass: what a glass shows is not much
+    # darker than the table beside it (under point and directional lights, about 0.6)
+    grey = frame.rgb.mean(axis=-1)
+    assert grey[glass].mean() > 0.72 * grey[table].mean()
 
 
 def test_the_sensor_setting_is_checked_and_a_missing_extra_is_named(monkeypatch):
@@ -212,7 +216,12 @@ def test_the_object_files_carry_their_optics():
 def test_ray_batches_come_in_few_sizes():
     from transgrasp_env.sensors.raytrace.light_transport import padded_size
 
-    assert [padded_size(n) for n in (1, 1024, 1025, 4096, 4097)] == [1024, 1024, 2048, 4096, 8192]
+    assert [padded_size(n) for n in (1, 1024, 1025, 4096, 4097, 5121)] == [
+        1024, 1024, 1280, 4096, 5120, 6144]
+    counts = np.arange(1025, 1 << 21)
+    sizes = np.array([padded_size(int(n)) for n in counts[::997]])
+    assert np.all(sizes >= counts[::997]) and np.all(sizes < 1.25 * counts[::997])
+    assert len(np.unique([padded_size(int(n)) for n in counts])) == 4 * 11  # 4 an octave
 
 
 def test_a_pooled_scene_switch_gives_the_frame_a_fresh_sensor_gives():

@@ -44,9 +44,13 @@ def _np(value) -> np.ndarray:
 
 
 def padded_size(count: int) -> int:
-    """`count` rounded up to a power of two (at least 1024): Dr.Jit compiles a kernel for
-    each array size it meets, so batches come in few sizes and frames reuse the kernels."""
-    return max(1024, 1 << max(count - 1, 1).bit_length())
+    """`count` rounded up to a quarter-octave step, 2^k · (1, 1.25, 1.5 or 1.75), at least
+    1024: Dr.Jit compiles a kernel for each array size it meets, so batches come in few
+    sizes and frames reuse the kernels, while at most a fifth of a batch is padding."""
+    if count <= 1024:
+        return 1024
+    step = 1 << ((count - 1).bit_length() - 3)  # a quarter of the power of two below
+    return -(-count // step) * step
 
 
 def _pad(values: np.ndarray, size: int, fill: float = 0.0) -> np.ndarray:
