@@ -216,7 +216,7 @@ class PerceptionGraspPolicy:
                                    detection=detection)
         if self.target != "nearest" and all(e.model != self.target for e in estimates):
             looked = look_for(detection, K, self.models, self.target,  # glass hidden in glass
-                              self.config.detection)
+                              config=self.config.detection)
             if looked is not detection:
                 detection = looked
                 estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import transgrasp_env
+from perception.detection import DetectionConfig
 from policies import PerceivedPolicyConfig, PerceptionGraspPolicy
 from transgrasp.experiments.results_log import ResultsLog
 from transgrasp_env import PR2_GLASS_GRASP_ID
@@ -569,13 +570,16 @@ def test_a_named_target_none_was_recognised_as_is_looked_for_in_the_glass_seen(
     monkeypatch.setattr(perception, "detect", lambda *args, **kwargs: first)
     monkeypatch.setattr(perception, "estimate_poses", lambda *args, detection, **kwargs:
                         [beaker] if detection is first else [beaker, tube])
-    monkeypatch.setattr(perception, "look_for", lambda detection, K, models, name:
-                        calls.append(name) or looked)
+    monkeypatch.setattr(perception, "look_for", lambda detection, K, models, name, config:
+                        calls.append((name, config)) or looked)
     observation = {"rgb": np.zeros((4, 4, 3), np.uint8), "depth": np.ones((4, 4), np.float32),
                    "camera_K": np.eye(3), "camera_pose": np.eye(4), "base_pose": np.eye(4)}
-    seen = PerceptionGraspPolicy(target="test_tube_16x150").perceive(observation)
-    assert calls == ["test_tube_16x150"] and seen.detection is looked
+    raytraced = DetectionConfig.for_sensor("raytraced")
+    seen = PerceptionGraspPolicy(target="test_tube_16x150", config=PerceivedPolicyConfig(
+        detection=raytraced)).perceive(observation)
+    # with the detection thresholds of the policy's config (those of its sensor)
+    assert calls == [("test_tube_16x150", raytraced)] and seen.detection is looked
     assert [o.model for o in seen.objects] == ["beaker_250ml", "test_tube_16x150"]
     for target in ("beaker_250ml", "nearest"):
         seen = PerceptionGraspPolicy(target=target).perceive(observation)
-        assert calls == ["test_tube_16x150"] and seen.detection is first
+        assert len(calls) == 1 and seen.detection is first
