@@ -130,12 +130,12 @@ def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
     distance, index = tree.query(camera.point, k=_NEIGHBOURS,
                                  distance_upper_bound=_FOOTPRINT_REACH * float(sigma.max()),
                                  workers=-1)
-    hit, slot = np.nonzero(index < len(dots.ray))
-    near = index[hit, slot]
-    spot = sigma[near]
-    gap = distance[hit, slot].astype(np.float32)
-    keep = gap < _FOOTPRINT_REACH * spot
-    hit, near, spot, gap = hit[keep], near[keep], spot[keep], gap[keep]
+    # (camera hit, dot) pairs within reach; "none found" is index len(dots) at distance inf
+    spots = np.append(sigma, np.float32(0.0))[index]
+    gaps = distance.astype(np.float32)
+    pair = np.flatnonzero(gaps < _FOOTPRINT_REACH * spots)
+    hit, near = pair // index.shape[1], index.ravel()[pair]
+    spot, gap = spots.ravel()[pair], gaps.ravel()[pair]
     if len(hit) == 0:
         return np.zeros(len(camera.ray))
     irradiance = dot_power[near] * np.exp(-0.5 * (gap / spot) ** 2) / (2 * np.pi * spot ** 2)
@@ -144,7 +144,7 @@ def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
     # lit from the camera's side: albedo / π · |cos θ|
     normal = camera.normal[hit]
     cos_light = -np.einsum("ij,ij->i", normal, dots.direction[near])
-    cos_view = -np.einsum("ij,ij->i", normal, camera.direction[hit])
+    cos_view = -np.einsum("ij,ij->i", camera.normal, camera.direction)[hit]
     value = np.where(cos_light * cos_view > 0, camera.albedo[hit] / np.pi * np.abs(cos_light), 0.0)
     glossy = np.flatnonzero(camera.glossy[hit])
     if len(glossy):  # rough metal: Mitsuba's own eval, at the camera's last segment traced again
