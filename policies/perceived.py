@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from perception import DepthCompleter, ObjectEstimate, PoseModel, detect, estimate_poses
-from perception.methods import checked_depth
+from perception import DepthCompleter, Detector, ObjectEstimate, PoseModel, detect, estimate_poses
+from perception.methods import checked_depth, checked_detection
 from perception.detection import Detection, DetectionConfig, TablePlane, look_for
 from perception.occupancy import Cylinder, occupied_cylinders
 from transgrasp_env.control import (MAX_OBSTACLES, Choice, GraspPlan, GraspPlanner, Obstacle,
@@ -138,7 +138,8 @@ class PerceptionGraspPolicy:
     def __init__(self, target: str = "nearest", models: Sequence[str | PoseModel] = THESIS_OBJECTS,
                  method: str = "ours", arm: str = "right", base_motion: bool = False,
                  config: PerceivedPolicyConfig | None = None,
-                 completer: DepthCompleter | None = None) -> None:
+                 completer: DepthCompleter | None = None,
+                 detector: Detector | None = None) -> None:
         if config is not None and not isinstance(config, PerceivedPolicyConfig):
             raise TypeError(f"config must be a PerceivedPolicyConfig, got "
                             f"{type(config).__name__}")
@@ -147,6 +148,10 @@ class PerceptionGraspPolicy:
             raise TypeError(f"completer must be a perception.DepthCompleter, got "
                             f"{type(completer).__name__}")
         self.completer = completer  # where given, obstacles come from the completed depth
+        if detector is not None and not callable(detector):
+            raise TypeError(f"detector must be a perception.Detector, got "
+                            f"{type(detector).__name__}")
+        self.detector = detector  # where given, it finds the glass in place of the thesis method
         if not isinstance(target, str) or not target:
             raise ValueError(f"target must be 'nearest' or a model name, got {target!r}")
         self.models = tuple(m if isinstance(m, PoseModel) else glass_pose_models([m])[0]
@@ -211,7 +216,11 @@ class PerceptionGraspPolicy:
         base_from_camera = np.asarray(observation["camera_pose"], dtype=float)
         world_from_base = np.asarray(observation["base_pose"], dtype=float)
         world_from_camera = world_from_base @ base_from_camera
-        detection = detect(rgb, depth, K, models=self.models, config=self.config.detection)
+        if self.detector is None:
+            detection = detect(rgb, depth, K, models=self.models, config=self.config.detection)
+        else:
+            detection = checked_detection(self.detector(rgb, depth, K), depth.shape,
+                                          "the policy's detector")
         estimates = estimate_poses(rgb, depth, K, self.models, method=self.method,
                                    detection=detection)
         if self.target != "nearest" and all(e.model != self.target for e in estimates):

@@ -105,8 +105,13 @@ def _detect(args: argparse.Namespace) -> int:
     models = ()
     if args.models:
         models = glass_pose_models("all" if args.models == ["all"] else args.models)
-    detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models,
-                       config=DetectionConfig.for_sensor(args.sensor))
+    if args.method in ("thesis", "lysenkov"):
+        detection = detect(frame.rgb, frame.depth, frame.K, method=args.method, models=models,
+                           config=DetectionConfig.for_sensor(args.sensor))
+    else:  # a learned one (pip install 'transgrasp[learn]')
+        from transgrasp.experiments.detection_eval import detector_named
+
+        detection = detector_named(args.method)(frame.rgb, frame.depth, frame.K)
     result = detection_to_json(detection)
     picture = overlay_picture(frame.rgb, detection)
     estimates = []
@@ -122,7 +127,8 @@ def _detect(args: argparse.Namespace) -> int:
     iio.imwrite(overlay_path, picture)
     json_path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"{args.method}: {len(detection.candidates)} transparent candidates, "
-          f"{len(detection.rejected)} rejected, {1e3 * detection.timings['total']:.0f} ms")
+          f"{len(detection.rejected)} rejected, "
+          f"{1e3 * detection.timings.get('total', sum(detection.timings.values())):.0f} ms")
     for reject, reason in detection.rejected:
         x, y, w, h = reject.bbox
         print(f"  rejected region at ({x}, {y}) {w}x{h}: {reason}")
@@ -221,7 +227,8 @@ def _eval_grasp(args: argparse.Namespace) -> int:
 
     config = GraspEvalConfig(scenes=args.scenes, seed_start=args.seed_start, poses=args.poses,
                              base_motion=args.base_motion, arm=args.arm, policy=args.policy,
-                             completer=args.completer, sensor=args.sensor)
+                             completer=args.completer, detector=args.detector,
+                             sensor=args.sensor)
     _run_experiment("grasp", config, run_grasp_eval, markdown_table, args)
     return 0
 
@@ -332,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_frame_commands(commands)
     _add_eval_commands(commands)
     _add_dataset_command(commands)
+    _add_train_command(commands)
     compare = commands.add_parser(
         "compare", help="results cards (an experiment's summary JSON) side by side")
     compare.add_argument("cards", nargs="+", type=Path, metavar="CARD")
@@ -347,7 +355,10 @@ def _add_frame_commands(commands) -> None:
     detect.add_argument("--depth", type=Path, required=True,
                         help="16-bit depth PNG in millimetres, 0 = no reading")
     detect.add_argument("--intrinsics", type=Path, required=True, help='JSON with "K" (3x3)')
-    detect.add_argument("--method", default="thesis", choices=["thesis", "lysenkov"])
+    detect.add_argument("--method", default="thesis",
+                        choices=["thesis", "lysenkov", "learned_rgb", "learned_rgbd", "lda"],
+                        help="the thesis method (RGB-D), Lysenkov's baseline, or a learned one "
+                             "(pip install 'transgrasp[learn]'; docs/learning.md)")
     detect.add_argument("--sensor", default="fast", choices=["fast", "raytraced"],
                         help="use the thesis method's thresholds as tuned on this Kinect "
                              "model's frames (DetectionConfig.for_sensor)")
@@ -430,7 +441,11 @@ def _add_eval_commands(commands) -> None:
                        help="the arm that grasps ('auto': whichever reaches)")
     grasp.add_argument("--completer", default="", metavar="NAME|FILE.py:factory",
                        help="the perception policy plans round obstacles read from depth "
-                            "completed by this (nearest, inpaint, or your DepthCompleter)")
+                            "completed by this (nearest, inpaint, learned, or your "
+                            "DepthCompleter)")
+    grasp.add_argument("--detector", default="", metavar="NAME|FILE.py:factory",
+                       help="the perception policy finds glass with this in place of the "
+                            "thesis method (learned_rgb, learned_rgbd, lda, or your Detector)")
     grasp.add_argument("--policy", default="", metavar="FILE.py:factory",
                        help="your policies.GraspPolicy in place of the perception policy "
                             "(its factory is called with target=, arm=, base_motion=)")
@@ -460,6 +475,88 @@ def _add_dataset_command(commands) -> None:
     dataset.add_argument("--height", type=int, default=480)
     _add_worker_arguments(dataset)
     dataset.set_defaults(run=_dataset)
+
+
+def _train(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    if args.model == "lda":
+        return _train_lda(args)
+    from transgrasp.learning.train import TrainConfig, train
+
+    inputs = args.inputs or ("rgb" if args.model == "segmenter" else "completion")
+    config = TrainConfig(kind=args.model, inputs=inputs, steps=args.steps, batch=args.batch,
+                         learning_rate=args.learning_rate, seed=args.seed,
+                         validation_share=args.validation_share,
+                         checkpoint_every=args.checkpoint_every)
+    if not (args.data / "dataset.json").is_file():
+        raise ValueError(f"--data {args.data} is no data set (no dataset.json): write one with "
+                         f"`transgrasp dataset` (docs/learning.md)")
+    with tqdm(desc="reading the set", unit="image") as reading, \
+            tqdm(total=config.steps, desc=f"training {args.model} ({inputs})", unit="step") as bar:
+        def progress(step: int, loss: float) -> None:
+            bar.n = step
+            bar.set_postfix(loss=f"{loss:.4f}", refresh=False)
+            bar.refresh()
+
+        card = train(config, args.data, args.out, progress, reading.update, args.minutes,
+                     args.restart, command=" ".join(["transgrasp", *sys.argv[1:]]))
+    last = card["history"][-1] if card["history"] else None
+    if card["step"] < config.steps:
+        print(f"stopped at step {card['step']} of {config.steps} after --minutes "
+              f"{args.minutes}: rerun the same command to resume from {args.out}.checkpoint")
+        return 0
+    print(f"trained {args.model} ({inputs}) for {card['step']} steps in "
+          f"{card['seconds'] / 60:.1f} min on {card['frames']['training']} frames: validation "
+          f"loss {last['validation_loss']:.4f}; wrote {args.out} and its curve "
+          f"{args.out.with_suffix('.png')}")
+    return 0
+
+
+def _train_lda(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp.learning.lda_training import LdaConfig, fit_lda
+
+    if args.out.suffix != ".npz":
+        raise ValueError(f"an LDA model is an .npz file, got --out {args.out}")
+    config = LdaConfig(seed=args.seed, validation_share=args.validation_share)
+    with tqdm(desc="dense SIFT", unit="frame") as bar:
+        card = fit_lda(config, args.data, args.out, bar.update,
+                       command=" ".join(["transgrasp", *sys.argv[1:]]))
+    scores = card["validation_patches"]
+    print(f"fitted LDA ({config.topics} topics) in {card['seconds'] / 60:.1f} min: held-out "
+          f"patches glass recall {scores['glass_recall']:.1%}, precision "
+          f"{scores['glass_precision']:.1%}; wrote {args.out}")
+    return 0
+
+
+def _add_train_command(commands) -> None:
+    """`train`: a learned segmenter or depth completer from a data set."""
+    parser = commands.add_parser(
+        "train", help="train a learned glass segmenter or depth completer on a data set "
+                      "(pip install 'transgrasp[learn]')")
+    parser.add_argument("model", choices=["segmenter", "completer", "lda"],
+                        help="a U-Net glass segmenter, a U-Net depth completer, or the "
+                             "thesis's LDA patch detector")
+    parser.add_argument("--data", type=Path, required=True,
+                        help="a set `transgrasp dataset` wrote")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="the model file to write (.pt; .npz for lda)")
+    parser.add_argument("--inputs", choices=["rgb", "rgbd", "completion"], default=None,
+                        help="the segmenter's: colour (rgb, default) or colour and depth (rgbd)")
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--batch", type=int, default=8)
+    parser.add_argument("--learning-rate", type=float, default=3e-3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--validation-share", type=float, default=0.05,
+                        help="share of the scenes held out to validate on")
+    parser.add_argument("--checkpoint-every", type=int, default=100, metavar="STEPS")
+    parser.add_argument("--minutes", type=float, default=None,
+                        help="stop after about so long (at a checkpoint); rerun to resume")
+    parser.add_argument("--restart", action="store_true",
+                        help="discard the checkpoint at OUT.checkpoint and train afresh")
+    parser.set_defaults(run=_train)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

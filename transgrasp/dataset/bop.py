@@ -120,3 +120,17 @@ the same command with the same settings writes the same files.
 
 Every object whose silhouette reaches into an image is annotated in it.
 """
+
+
+def read_image(scene: Path, im_id: int, camera: dict, scale: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Image `im_id` of a scene folder: colour (H, W, 3) uint8 RGB, depth float32 m (NaN = no
+    reading; `scale` mm per unit) and K (3×3) from its `scene_camera.json` entry."""
+    bgr = cv2.imread(str(scene / "rgb" / f"{im_id:06d}.png"), cv2.IMREAD_COLOR)
+    raw = cv2.imread(str(scene / "depth" / f"{im_id:06d}.png"), cv2.IMREAD_UNCHANGED)
+    if bgr is None or raw is None:
+        raise ValueError(f"{scene}: image {im_id} cannot be read")
+    depth = raw.astype(np.float32) * np.float32(scale / 1000.0)
+    depth[raw == 0] = np.nan
+    K = np.asarray(camera["cam_K"], float).reshape(3, 3)
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), depth, K

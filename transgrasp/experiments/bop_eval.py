@@ -19,7 +19,6 @@ from dataclasses import asdict, dataclass
 from functools import cache, partial
 from pathlib import Path
 
-import cv2
 import numpy as np
 import trimesh
 
@@ -28,6 +27,7 @@ from perception.methods import checked_estimates
 from perception.pose_metrics import (MSPD_THRESHOLDS, MSSD_THRESHOLDS, mspd, mssd,
                                      recall_curve, symmetries)
 from perception.pose_model import PoseModel
+from transgrasp.dataset import bop
 from transgrasp.experiments.detection_eval import method_stem
 from transgrasp.experiments.results_log import run_resumable
 from transgrasp.experiments.results_log import write_results as write_summary
@@ -94,17 +94,6 @@ def set_models(bop: str) -> dict[int, PoseModel]:
     return models
 
 
-def _image(scene: Path, im_id: int, camera: dict, scale: float) -> tuple:
-    bgr = cv2.imread(str(scene / "rgb" / f"{im_id:06d}.png"), cv2.IMREAD_COLOR)
-    raw = cv2.imread(str(scene / "depth" / f"{im_id:06d}.png"), cv2.IMREAD_UNCHANGED)
-    if bgr is None or raw is None:
-        raise ValueError(f"{scene}: image {im_id} cannot be read")
-    depth = raw.astype(np.float32) * np.float32(scale / 1000.0)
-    depth[raw == 0] = np.nan
-    K = np.asarray(camera["cam_K"], float).reshape(3, 3)
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), depth, K
-
-
 def evaluate_scene(scene_id: int, config: BopEvalConfig) -> dict:
     """One scene: every image, every method's estimates (obj_id, score, R, t mm) and time."""
     scene = Path(config.bop) / config.split / f"{scene_id:06d}"
@@ -117,7 +106,8 @@ def evaluate_scene(scene_id: int, config: BopEvalConfig) -> dict:
     images = []
     for im_id in sorted(map(int, cameras)):
         camera = cameras[str(im_id)]
-        rgb, depth, K = _image(scene, im_id, camera, camera.get("depth_scale", default_scale))
+        rgb, depth, K = bop.read_image(scene, im_id, camera,
+                                       camera.get("depth_scale", default_scale))
         entry = {"im_id": im_id, "estimates": {}, "time": {}}
         for method in config.methods:
             start = time.perf_counter()

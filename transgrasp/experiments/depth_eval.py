@@ -5,7 +5,8 @@ the glass pixels and on every pixel with a true depth, by distance band.
 The scenes are Table 6.1's (`detection_eval`): the five thesis glass objects among dark and
 steel distractors. Built-in methods: `raw` (the sensor's depth; where it has no reading it
 is not scored, and its coverage says how much that is), `nearest` (each hole from its
-nearest reading) and `inpaint` (OpenCV's Navier–Stokes inpainting); anyone's `DepthCompleter` runs
+nearest reading), `inpaint` (OpenCV's Navier–Stokes inpainting) and `learned` (the U-Net
+trained here, `perception.learned`); anyone's `DepthCompleter` runs
 by import path (`FILE.py:factory`, `module:factory`).
 """
 
@@ -28,6 +29,8 @@ from transgrasp.experiments.workers import Workers
 from transgrasp.plugins import in_scene, is_plugin, load_method
 from transgrasp_env.errors import SceneError
 
+LEARNED_COMPLETERS = {"learned": "perception.learned.shipped:completer"}  # pip install
+# 'transgrasp[learn]': the U-Net trained here (`transgrasp train completer`), shipped
 REGIONS = ("glass", "all")  # the pixels scored: inside the glass objects, or every valid one
 METRICS = ("rmse", "rel", "mae", *(f"delta_{k:.2f}" for k in THRESHOLDS), "coverage")
 
@@ -41,9 +44,10 @@ class DepthEvalConfig(RunConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        unknown = [m for m in self.methods if m not in COMPLETERS and not is_plugin(m)]
+        known = (*COMPLETERS, *LEARNED_COMPLETERS)
+        unknown = [m for m in self.methods if m not in known and not is_plugin(m)]
         if unknown or not self.methods:
-            raise ValueError(f"methods must be among {tuple(COMPLETERS)} or a depth "
+            raise ValueError(f"methods must be among {known} or a depth "
                              f"completer's import path (FILE.py:factory), got {self.methods}")
 
     @property
@@ -53,9 +57,17 @@ class DepthEvalConfig(RunConfig):
         return f"depth{self.stem_suffix}{methods}"
 
 
+def completer_named(method: str):
+    """The completer a name or import path gives (see `DepthEvalConfig.methods`)."""
+    if method in COMPLETERS:
+        return COMPLETERS[method]
+    return load_method(LEARNED_COMPLETERS.get(method, method))
+
+
 def complete(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """`method`'s completion of `depth`, checked (a built-in's or a plug-in's)."""
-    completer = COMPLETERS[method] if method in COMPLETERS else load_method(method)
+    """`method`'s completion of `depth`, checked (a built-in's, the learned one's or a
+    plug-in's)."""
+    completer = completer_named(method)
     return checked_depth(completer(rgb, depth, K), depth.shape, method)
 
 

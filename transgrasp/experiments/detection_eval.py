@@ -58,6 +58,12 @@ EVAL_METHODS = {
     "lysenkov": EvalMethod("Lysenkov et al. (baseline)", "lysenkov", False, DetectionConfig()),
 }
 
+LEARNED_DETECTORS = {  # trained here (`transgrasp train`), shipped with the package
+    "learned_rgb": ("learned, RGB (U-Net, ours)", "perception.learned.shipped:segmenter_rgb"),
+    "learned_rgbd": ("learned, RGB-D (U-Net, ours)", "perception.learned.shipped:segmenter_rgbd"),
+    "lda": ("thesis LDA method (dense SIFT, LDA; RGB)", "perception.learned.shipped:lda"),
+}
+
 
 def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]:
     """Models of the glass objects a scene may hold."""
@@ -66,6 +72,8 @@ def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]
 
 def method_label(method: str) -> str:
     """A method's name in tables and plots: a built-in's label, else its import path."""
+    if method in LEARNED_DETECTORS:
+        return LEARNED_DETECTORS[method][0]
     return EVAL_METHODS[method].label if method in EVAL_METHODS else method
 
 
@@ -78,14 +86,20 @@ def method_stem(method: str) -> str:
     return f"{Path(where).stem if where.endswith('.py') else where.replace('.', '-')}-{name}"
 
 
+def detector_named(method: str):
+    """The `perception.Detector` a learned method's name or an import path gives."""
+    return load_method(LEARNED_DETECTORS[method][1] if method in LEARNED_DETECTORS else method)
+
+
 def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
                models: Sequence[PoseModel] | None = None, sensor: str = "fast") -> Detection:
     """Detection by one of `EVAL_METHODS` (with the thesis's five glass models unless
     `models` are given, for the methods that use them; ours with the thresholds tuned for
-    `sensor`), or by a `perception.Detector` named by its import path (`FILE.py:factory`,
-    `module:factory`), its result checked."""
-    if is_plugin(method):
-        return checked_detection(load_method(method)(rgb, depth, K), depth.shape, method)
+    `sensor`), by one of `LEARNED_DETECTORS` (pip install 'transgrasp[learn]'), or by a
+    `perception.Detector` named by its import path (`FILE.py:factory`, `module:factory`),
+    its result checked."""
+    if is_plugin(method) or method in LEARNED_DETECTORS:
+        return checked_detection(detector_named(method)(rgb, depth, K), depth.shape, method)
     spec = EVAL_METHODS[method]
     chosen = (glass_models() if models is None else tuple(models)) if spec.with_models else ()
     config = spec.config or DetectionConfig.for_sensor(sensor)
@@ -105,9 +119,10 @@ class DetectionEvalConfig(RunConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        unknown = {m for m in self.methods if m not in EVAL_METHODS and not is_plugin(m)}
+        known = (*EVAL_METHODS, *LEARNED_DETECTORS)
+        unknown = {m for m in self.methods if m not in known and not is_plugin(m)}
         if unknown or not self.methods:
-            raise ValueError(f"methods must be among {tuple(EVAL_METHODS)} or a detector's "
+            raise ValueError(f"methods must be among {known} or a detector's "
                              f"import path (FILE.py:factory, module:factory), got {self.methods}")
         if not 0 < self.iou_threshold <= 1:
             raise ValueError(f"iou_threshold must be in (0, 1], got {self.iou_threshold}")

@@ -31,9 +31,10 @@ from perception.methods import MethodError
 from transgrasp_env.control import PlanFailure
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
-from transgrasp.experiments.detection_eval import method_stem
+from transgrasp.experiments.depth_eval import LEARNED_COMPLETERS, completer_named
+from transgrasp.experiments.detection_eval import LEARNED_DETECTORS, detector_named, method_stem
 from transgrasp.experiments.workers import Workers
-from transgrasp.plugins import is_plugin, load_factory, load_method
+from transgrasp.plugins import is_plugin, load_factory
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID, InvalidAction
 from transgrasp_env.objects import THESIS_OBJECTS, list_objects
 
@@ -60,14 +61,21 @@ class GraspEvalConfig(RunConfig):
     policy: str = ""  # a `policies.GraspPolicy`'s import path (FILE.py:factory) in place of
     # the perception policy (with poses "perceived": it sees the rgbd observation)
     completer: str = ""  # the perception policy's obstacles from depth completed by this
-    # (raw, nearest, inpaint, or a DepthCompleter's import path)
+    # (raw, nearest, inpaint, learned, or a DepthCompleter's import path)
+    detector: str = ""  # the perception policy's glass found by this in place of the thesis
+    # method (learned_rgb, learned_rgbd, lda, or a Detector's import path)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        completers = (*COMPLETERS, *LEARNED_COMPLETERS)
         if self.completer and (self.poses != "perceived" or self.policy or (
-                self.completer not in COMPLETERS and not is_plugin(self.completer))):
-            raise ValueError(f"completer must be one of {tuple(COMPLETERS)} or an import path, "
+                self.completer not in completers and not is_plugin(self.completer))):
+            raise ValueError(f"completer must be one of {completers} or an import path, "
                              f"for the perception policy; got {self.completer!r}")
+        if self.detector and (self.poses != "perceived" or self.policy or (
+                self.detector not in LEARNED_DETECTORS and not is_plugin(self.detector))):
+            raise ValueError(f"detector must be one of {tuple(LEARNED_DETECTORS)} or an import "
+                             f"path, for the perception policy; got {self.detector!r}")
         if self.policy and (not is_plugin(self.policy) or self.poses != "perceived"):
             raise ValueError(f"policy must be an import path (FILE.py:factory) with poses "
                              f"'perceived', got {self.policy!r} with {self.poses!r}")
@@ -84,6 +92,7 @@ class GraspEvalConfig(RunConfig):
         moving = "_base_motion" if self.base_motion else ""
         policy = f"_{method_stem(self.policy)}" if self.policy else ""
         policy += f"_completed_{method_stem(self.completer)}" if self.completer else ""
+        policy += f"_detected_{method_stem(self.detector)}" if self.detector else ""
         return f"grasp_{self.poses}{policy}{arm}{moving}{self.stem_suffix}"
 
     @property
@@ -147,11 +156,11 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     elif config.poses == "truth":
         policy = OracleGraspPolicy(arm=config.arm, base_motion=config.base_motion)
     else:
-        completer = None
-        if config.completer:
-            completer = COMPLETERS.get(config.completer) or load_method(config.completer)
+        completer = completer_named(config.completer) if config.completer else None
+        detector = detector_named(config.detector) if config.detector else None
         policy = PerceptionGraspPolicy(
             target=target, arm=config.arm, base_motion=config.base_motion, completer=completer,
+            detector=detector,
             config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(config.sensor)))
     drives, contacts = 0, 0
     owners: dict[int, bool] = {}  # whether each object perceived this episode is the target

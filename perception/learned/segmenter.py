@@ -1,0 +1,65 @@
+"""The learned glass detector (a `perception.Detector`): a U-Net finds glass and each glass
+object's outline from colour (or colour and the Kinect's depth); the outline splits touching
+glass into instances, each a candidate."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from perception.detection import Detection, fit_table_plane, make_candidate
+from perception.detection.config import DetectionConfig
+from perception.learned.frames import channels, downsampled
+from perception.learned.instances import instance_labels
+from perception.learned.weights import load_model
+
+
+class LearnedSegmenter:
+    """`weights`: a model file from `transgrasp train segmenter`, or a shipped model's name
+    ("segmenter_rgb", "segmenter_rgbd"). A pixel is glass where its probability exceeds
+    `threshold`; an instance needs `min_area` px of a 640×480 frame (scaled to the frame).
+    The table plane is fitted to the depth where it reads (for pose estimation)."""
+
+    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.5,
+                 min_area: int = 120) -> None:
+        if not 0 < threshold < 1:
+            raise ValueError(f"threshold must be in (0, 1), got {threshold}")
+        self.model, self.inputs, self.meta = load_model(weights, "segmenter")
+        self.threshold, self.min_area = threshold, min_area
+        self.table_config = DetectionConfig()
+
+    def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Glass and outline probabilities at the network's 320×240."""
+        small_rgb, small_depth = downsampled(rgb, depth)
+        x = torch.from_numpy(channels(small_rgb, small_depth, self.inputs))[None]
+        with torch.inference_mode():
+            glass, outline = torch.sigmoid(self.model(x))[0].numpy()
+        return glass, outline
+
+    def __call__(self, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> Detection:
+        clock = time.perf_counter()
+        glass, outline = self.probabilities(rgb, depth)
+        timings = {"network": time.perf_counter() - clock}
+        clock = time.perf_counter()
+        height, width = depth.shape
+        scale = (width * height) / (glass.shape[0] * glass.shape[1])
+        labels = instance_labels(glass > self.threshold, outline > self.threshold,
+                                 max(1, round(self.min_area * 640 * 480 / (width * height)
+                                              / scale)))
+        full = cv2.resize(labels.astype(np.int16), (width, height),
+                          interpolation=cv2.INTER_NEAREST)
+        candidates = []
+        for label in range(1, int(labels.max()) + 1):
+            inside = labels == label
+            candidates.append(make_candidate(full == label, {
+                "glass_probability": float(glass[inside].mean())}))
+        timings["instances"] = time.perf_counter() - clock
+        clock = time.perf_counter()
+        table = fit_table_plane(np.where(depth > 0, depth, np.nan).astype(np.float32),
+                                np.asarray(K, np.float64), self.table_config)
+        timings["table"] = time.perf_counter() - clock
+        return Detection(candidates=tuple(candidates), rejected=(), timings=timings, table=table)
