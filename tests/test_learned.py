@@ -15,7 +15,7 @@ import torch
 
 from perception import Detection
 from perception.learned import (LearnedCompleter, LearnedSegmenter, NetworkSpec, UNet,
-                                WeightsError, instance_labels, load_model, outline_of)
+                                WeightsError, instance_labels, load_model, contacts_of)
 from perception.learned.lda import LdaDetector, LdaModel, dense_sift, words
 from perception.learned.weights import SHIPPED, SHIPPED_NAMES
 from transgrasp.dataset import DatasetConfig, write_dataset
@@ -41,16 +41,18 @@ def test_the_network_keeps_the_frame_size_at_any_size() -> None:
         NetworkSpec(inputs=3, outputs=2, widths=(8,))
 
 
-def test_an_outline_splits_touching_glass_and_specks_are_dropped() -> None:
+def test_contacts_split_touching_glass_and_specks_are_dropped() -> None:
     labels = np.zeros((40, 60), np.int16)
     labels[5:35, 5:30] = 1
     labels[5:35, 30:55] = 2  # touching the first along column 30
-    outline = outline_of(labels)
-    assert outline[20, 29] and outline[20, 30] and not outline[20, 15]
-    found = instance_labels(labels > 0, outline, min_area=50)
+    labels[36:39, 5:8] = 3  # alone: no contact, however thin
+    contact = contacts_of(labels)
+    assert contact[20, 29] and contact[20, 30] and not contact[20, 15]
+    assert not contact[5, 15] and not contact[labels == 3].any()  # edges on the background
+    found = instance_labels(labels > 0, contact, min_area=50)
     assert found.max() == 2
     assert len(np.unique(found[labels == 1])) == 1 and len(np.unique(found[labels == 2])) == 1
-    assert (found > 0).sum() == (labels > 0).sum()  # every glass pixel joins a piece
+    assert (found > 0).sum() == np.isin(labels, [1, 2]).sum()  # every pixel but the speck's
     speck = np.zeros((40, 60), bool)
     speck[2:5, 2:5] = True
     assert instance_labels(speck, np.zeros_like(speck), min_area=50).max() == 0
@@ -59,7 +61,7 @@ def test_an_outline_splits_touching_glass_and_specks_are_dropped() -> None:
 def test_the_set_is_read_at_the_networks_size_with_glass_targets(tiny_set: Path) -> None:
     data = load_training_set(tiny_set)
     assert len(data) == 6 and data.rgb.shape == (6, 240, 320, 3)
-    assert (data.labels > 0).any() and (data.outline <= (data.labels > 0)).all()
+    assert (data.labels > 0).any() and (data.contact <= (data.labels > 0)).all()
     glass = data.labels > 0
     assert np.isnan(data.depth[glass]).mean() > 0.3  # glass is mostly holes to the Kinect
     assert np.isfinite(data.ideal[glass]).all()  # which the ideal depth fills

@@ -545,7 +545,7 @@ def _add_train_command(commands) -> None:
                         help="the model file to write (.pt; .npz for lda)")
     parser.add_argument("--inputs", choices=["rgb", "rgbd", "completion"], default=None,
                         help="the segmenter's: colour (rgb, default) or colour and depth (rgbd)")
-    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--steps", type=int, default=1500)
     parser.add_argument("--batch", type=int, default=8)
     parser.add_argument("--learning-rate", type=float, default=3e-3)
     parser.add_argument("--seed", type=int, default=0)

@@ -1,6 +1,8 @@
-"""Glass instances from a segmenter's two maps: where glass is, and where a glass object's
-outline runs. The outline splits glass that touches in the image; each glass pixel then
-joins the nearest piece. Numpy, OpenCV and scipy only."""
+"""Glass instances from a segmenter's two maps: where glass is, and where two glass objects
+meet in the image (one in front of the other, or side by side). The contacts split glass
+that touches; each glass pixel then joins the nearest piece. Contacts, not whole outlines:
+a goblet's stem or a far test tube is all outline, and would be cut apart. Numpy, OpenCV
+and scipy only."""
 
 from __future__ import annotations
 
@@ -9,12 +11,12 @@ import numpy as np
 from scipy import ndimage
 
 
-def instance_labels(glass: np.ndarray, outline: np.ndarray, min_area: int) -> np.ndarray:
-    """int32 labels (0 = no glass, 1…n) from bool maps `glass` and `outline`: the pieces of
-    glass off the outline, each grown over the glass pixels nearest it; pieces smaller than
+def instance_labels(glass: np.ndarray, contact: np.ndarray, min_area: int) -> np.ndarray:
+    """int32 labels (0 = no glass, 1…n) from bool maps `glass` and `contact`: the pieces of
+    glass off the contacts, each grown over the glass pixels nearest it; pieces smaller than
     `min_area` px, grown, are dropped."""
     glass = np.asarray(glass, bool)
-    cores = glass & ~np.asarray(outline, bool)
+    cores = glass & ~np.asarray(contact, bool)
     count, labels = cv2.connectedComponents(cores.astype(np.uint8), connectivity=4)
     if count <= 1:
         return np.zeros(glass.shape, np.int32)
@@ -27,14 +29,12 @@ def instance_labels(glass: np.ndarray, outline: np.ndarray, min_area: int) -> np
     return keep[grown]
 
 
-def outline_of(labels: np.ndarray, width: int = 1) -> np.ndarray:
-    """bool: the pixels of each labelled object within `width` px of its edge (training
-    targets for the outline map)."""
+def contacts_of(labels: np.ndarray, width: int = 1) -> np.ndarray:
+    """bool: the pixels of each labelled object within `width` px of another labelled object
+    (training targets for the contact map)."""
     labels = np.asarray(labels)
-    kernel = np.ones((2 * width + 1, 2 * width + 1), np.uint8)
-    outline = np.zeros(labels.shape, bool)
-    for label in np.unique(labels[labels > 0]):
-        inside = (labels == label).astype(np.uint8)
-        outline |= (inside > 0) & (cv2.erode(inside, kernel, borderType=cv2.BORDER_CONSTANT,
-                                             borderValue=0) == 0)
-    return outline
+    size = 2 * width + 1
+    highest = ndimage.maximum_filter(labels, size=size, mode="nearest")
+    lowest = ndimage.minimum_filter(np.where(labels > 0, labels, np.iinfo(labels.dtype).max),
+                                    size=size, mode="nearest")
+    return (labels > 0) & ((highest != labels) | (lowest != labels))

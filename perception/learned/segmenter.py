@@ -1,6 +1,6 @@
-"""The learned glass detector (a `perception.Detector`): a U-Net finds glass and each glass
-object's outline from colour (or colour and the Kinect's depth); the outline splits touching
-glass into instances, each a candidate."""
+"""The learned glass detector (a `perception.Detector`): a U-Net finds glass, and where two
+glass objects meet, from colour (or colour and the Kinect's depth); the contacts split
+touching glass into instances, each a candidate."""
 
 from __future__ import annotations
 
@@ -33,21 +33,21 @@ class LearnedSegmenter:
         self.table_config = DetectionConfig()
 
     def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Glass and outline probabilities at the network's 320×240."""
+        """Glass and glass-contact probabilities at the network's 320×240."""
         small_rgb, small_depth = downsampled(rgb, depth)
         x = torch.from_numpy(channels(small_rgb, small_depth, self.inputs))[None]
         with torch.inference_mode():
-            glass, outline = torch.sigmoid(self.model(x))[0].numpy()
-        return glass, outline
+            glass, contact = torch.sigmoid(self.model(x))[0].numpy()
+        return glass, contact
 
     def __call__(self, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> Detection:
         clock = time.perf_counter()
-        glass, outline = self.probabilities(rgb, depth)
+        glass, contact = self.probabilities(rgb, depth)
         timings = {"network": time.perf_counter() - clock}
         clock = time.perf_counter()
         height, width = depth.shape
         scale = (width * height) / (glass.shape[0] * glass.shape[1])
-        labels = instance_labels(glass > self.threshold, outline > self.threshold,
+        labels = instance_labels(glass > self.threshold, contact > self.threshold,
                                  max(1, round(self.min_area * 640 * 480 / (width * height)
                                               / scale)))
         full = cv2.resize(labels.astype(np.int16), (width, height),

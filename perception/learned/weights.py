@@ -21,7 +21,7 @@ class WeightsError(ValueError):
 
 
 def outputs_of(kind: str) -> int:
-    """Channels a model of `kind` predicts: glass and outline logits (segmenter); a depth
+    """Channels a model of `kind` predicts: glass and glass-contact logits (segmenter); a depth
     correction in m and a glass logit (completer)."""
     if kind not in KINDS:
         raise ValueError(f"model kind must be one of {KINDS}, got {kind!r}")

@@ -40,7 +40,7 @@ class TrainConfig:
 
     kind: str = "segmenter"
     inputs: str = "rgb"
-    steps: int = 2000
+    steps: int = 1500
     batch: int = 8
     learning_rate: float = 3e-3
     seed: int = 0
@@ -69,11 +69,11 @@ def batch_tensors(data: TrainingSet, index: np.ndarray, inputs: str,
     and its colour's brightness scaled by 0.8–1.25."""
     rgb = data.rgb[index].astype(np.float32)
     depth, inpainted = data.depth[index], data.inpainted[index]
-    ideal, glass, outline = data.ideal[index], data.labels[index] > 0, data.outline[index]
+    ideal, glass, contact = data.ideal[index], data.labels[index] > 0, data.contact[index]
     if rng is not None:
         rgb *= rng.uniform(0.8, 1.25, (len(index), 1, 1, 1)).astype(np.float32)
         flip = rng.random(len(index)) < 0.5
-        for array in (rgb, depth, inpainted, ideal, glass, outline):
+        for array in (rgb, depth, inpainted, ideal, glass, contact):
             array[flip] = array[flip][:, :, ::-1]
     colour = np.clip(rgb, 0, 255).transpose(0, 3, 1, 2) / 255.0 - 0.5
     valid = np.isfinite(depth) & (depth > 0)
@@ -86,7 +86,7 @@ def batch_tensors(data: TrainingSet, index: np.ndarray, inputs: str,
     truth = np.isfinite(ideal)
     return {"x": torch.from_numpy(np.ascontiguousarray(x, np.float32)),
             "glass": torch.from_numpy(glass.astype(np.float32)),
-            "outline": torch.from_numpy(outline.astype(np.float32)),
+            "contact": torch.from_numpy(contact.astype(np.float32)),
             "correction": torch.from_numpy(np.where(truth, ideal - inpainted, 0).astype(np.float32)),
             "truth": torch.from_numpy(truth.astype(np.float32))}
 
@@ -106,7 +106,7 @@ def loss_of(kind: str, output: torch.Tensor, batch: dict[str, torch.Tensor]) -> 
     if kind == "segmenter":
         return (bce(output[:, 0], glass, pos_weight=torch.tensor(3.0))
                 + _dice(output[:, 0], glass)
-                + bce(output[:, 1], batch["outline"], pos_weight=torch.tensor(3.0)))
+                + bce(output[:, 1], batch["contact"], pos_weight=torch.tensor(5.0)))
     weight = batch["truth"] * (1 + (GLASS_WEIGHT - 1) * glass)
     error = nn.functional.smooth_l1_loss(100 * output[:, 0], 100 * batch["correction"],
                                          reduction="none", beta=1.0)

@@ -15,7 +15,7 @@ import numpy as np
 
 from perception.depth_completion import inpaint_fill
 from perception.learned.frames import NET_SIZE, downsampled
-from perception.learned.instances import outline_of
+from perception.learned.instances import contacts_of
 from transgrasp.dataset import bop
 
 
@@ -33,7 +33,7 @@ class TrainingSet:
     inpainted: np.ndarray  # (N, H, W) float32 m
     ideal: np.ndarray  # (N, H, W) float32 m, NaN = nothing there
     labels: np.ndarray  # (N, H, W) int16
-    outline: np.ndarray  # (N, H, W) bool
+    contact: np.ndarray  # (N, H, W) bool
     scene_ids: np.ndarray  # (N,) int
 
     def __len__(self) -> int:
@@ -41,7 +41,7 @@ class TrainingSet:
 
     def subset(self, index: np.ndarray) -> "TrainingSet":
         return TrainingSet(*(getattr(self, f)[index] for f in (
-            "rgb", "depth", "inpainted", "ideal", "labels", "outline", "scene_ids")))
+            "rgb", "depth", "inpainted", "ideal", "labels", "contact", "scene_ids")))
 
     def split(self, validation_share: float) -> tuple["TrainingSet", "TrainingSet"]:
         """(training, validation): the last `validation_share` of the scenes, at least one,
@@ -87,7 +87,7 @@ def _read_scene(scene: Path, glass: set[int], scale: float) -> list[tuple]:
         small_ideal = cv2.resize(ideal, NET_SIZE, interpolation=cv2.INTER_NEAREST)
         small_labels = cv2.resize(labels, NET_SIZE, interpolation=cv2.INTER_NEAREST)
         frames.append((small_rgb, small_depth, inpaint_fill(small_rgb, small_depth, np.eye(3)),
-                       small_ideal, small_labels, outline_of(small_labels),
+                       small_ideal, small_labels, contacts_of(small_labels),
                        int(scene.name)))
     return frames
 
