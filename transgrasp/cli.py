@@ -146,7 +146,7 @@ def _demo(args: argparse.Namespace) -> int:
     summary = run_demo(args.seed, args.out, args.policy, args.width, args.height,
                        base_motion=args.base_motion, target=args.target,
                        target_range=None if args.target_range is None else tuple(args.target_range),
-                       sensor=args.sensor)
+                       sensor=args.sensor, detector=args.detector)
     verdict = "success" if summary["success"] else f"failed ({summary['reason']})"
     seen = ", ".join(p["model"] for p in summary["perceived"]) or "no glass"
     print(f"seed {summary['seed']}: perceived {seen}; {summary['policy']} policy grasped "
@@ -386,6 +386,9 @@ def _add_frame_commands(commands) -> None:
     demo.add_argument("--policy", default="perception",
                       help="perception: grasp what the Kinect saw (default); oracle: plan from "
                            "true poses; or your policies.GraspPolicy as FILE.py:factory")
+    demo.add_argument("--detector", default="", metavar="NAME|FILE.py:factory",
+                      help="the perception policy finds glass with this in place of the thesis "
+                           "method: learned_rgb, learned_rgbd, lda (docs/learning.md), or yours")
     _add_sensor_argument(demo)
     demo.add_argument("--width", type=int, default=640, help="video width (px)")
     demo.add_argument("--height", type=int, default=480, help="video height (px)")

@@ -27,6 +27,7 @@ from perception import overlay_picture, pose_picture
 from perception.detection import DetectionConfig
 from policies import (MAX_ACTIONS, OracleGraspPolicy, PerceivedPolicyConfig,
                       PerceptionGraspPolicy)
+from transgrasp.experiments.detection_eval import LEARNED_DETECTORS, detector_named
 from transgrasp.plugins import is_plugin, load_factory
 from transgrasp_env.envs import PR2_GLASS_GRASP_ID
 from transgrasp_env.sensors.preview import depth_picture
@@ -105,8 +106,11 @@ def _summary(policy: str, seed: int, info: dict, grasp: dict | None,
 
 def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
              height: int = 480, base_motion: bool = False, target: str = "nearest",
-             target_range: tuple[float, float] | None = None, sensor: str = "fast") -> dict:
+             target_range: tuple[float, float] | None = None, sensor: str = "fast",
+             detector: str = "") -> dict:
     """Runs the episode, writes the files (a `width`×`height` video), returns the summary.
+    `detector` (learned_rgb, learned_rgbd, lda, or an import path) finds the glass for the
+    perception policy in place of the thesis method.
 
     `target` (a glass object's name) with `target_range` (m from the robot) stands that
     object there: `target="beaker_250ml", target_range=(1.0, 1.2), base_motion=True` makes
@@ -114,6 +118,9 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
     if policy not in POLICIES and not is_plugin(policy):
         raise ValueError(f"policy must be one of {POLICIES} or a grasp policy's import path "
                          f"(FILE.py:factory), got {policy!r}")
+    if detector and detector not in LEARNED_DETECTORS and not is_plugin(detector):
+        raise ValueError(f"detector must be one of {tuple(LEARNED_DETECTORS)} or a detector's "
+                         f"import path (FILE.py:factory), got {detector!r}")
     if target_range is not None and target == "nearest":
         raise ValueError("target_range needs a target object's name, not 'nearest'")
     out = Path(out)
@@ -126,7 +133,8 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
                    arm=arm, base_motion=base_motion, kinect_config={"model": sensor})
     perception = PerceptionGraspPolicy(
         target=target, arm=arm, base_motion=base_motion,
-        config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(sensor)))
+        config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(sensor)),
+        detector=detector_named(detector) if detector else None)
     oracle = OracleGraspPolicy(arm=arm, base_motion=base_motion)
     plugin = (load_factory(policy)(target=target, arm=arm, base_motion=base_motion)
               if is_plugin(policy) else None)

@@ -29,11 +29,6 @@ class NetworkSpec:
     def to_dict(self) -> dict:
         return asdict(self) | {"widths": list(self.widths)}
 
-    @property
-    def multiple(self) -> int:
-        """Input sides must be multiples of this (the fold, then 2 per pooling stage)."""
-        return 2 ** len(self.widths)
-
 
 def _block(channels_in: int, channels_out: int) -> nn.Sequential:
     return nn.Sequential(
