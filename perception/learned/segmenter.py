@@ -22,10 +22,11 @@ class LearnedSegmenter:
     """`weights`: a model file from `transgrasp train segmenter`, or a shipped model's name
     ("segmenter_rgb", "segmenter_rgbd"). A pixel is glass where its probability exceeds
     `threshold`; an instance needs `min_area` px of a 640×480 frame (scaled to the frame).
+    Both were chosen on the learned methods' tuning seeds 15000–15019 (Table 6.1's scenes).
     The table plane is fitted to the depth where it reads (for pose estimation)."""
 
-    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.5,
-                 min_area: int = 120) -> None:
+    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.8,
+                 min_area: int = 240) -> None:
         if not 0 < threshold < 1:
             raise ValueError(f"threshold must be in (0, 1), got {threshold}")
         self.model, self.inputs, self.meta = load_model(weights, "segmenter")
