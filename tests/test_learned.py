@@ -18,7 +18,9 @@ from perception.learned import (LearnedCompleter, LearnedSegmenter, NetworkSpec,
                                 WeightsError, instance_labels, load_model, contacts_of)
 from perception.learned.lda import LdaDetector, LdaModel, dense_sift, words
 from perception.learned.weights import SHIPPED, SHIPPED_NAMES
+from policies import PerceptionGraspPolicy
 from transgrasp.dataset import DatasetConfig, write_dataset
+from transgrasp.experiments import depth_eval, detection_eval
 from transgrasp.learning.train import TrainConfig, TrainingError, train
 from transgrasp.learning.training_set import TrainingSetError, load_training_set
 
@@ -141,6 +143,34 @@ def test_the_shipped_models_are_small_and_say_how_they_were_made() -> None:
         assert meta["step"] == meta["settings"]["train"]["steps"]
     card = json.loads((SHIPPED / "lda.json").read_text())
     assert card["command"].startswith("transgrasp train lda")
+
+
+def test_the_shipped_methods_find_the_glass_of_a_rendered_scene_and_its_depth() -> None:
+    seed = 15004  # a scene of the learned methods' tuning seeds
+    config = detection_eval.DetectionEvalConfig(methods=("learned_rgb", "learned_rgbd", "lda"))
+    counts = detection_eval.evaluate_scene(seed, config)["methods"]
+    for method in ("learned_rgb", "learned_rgbd"):
+        assert counts[method]["glass_retrieved"] >= 0.6 * counts[method]["glass_in_view"] > 0
+        assert counts[method]["correct"] >= 0.6 * counts[method]["candidates"]
+    assert counts["lda"]["glass_retrieved"] >= 1
+    errors = depth_eval.evaluate_scene(seed, depth_eval.DepthEvalConfig(
+        methods=("inpaint", "learned")))["methods"]
+    assert errors["learned"]["glass"]["rmse"] < 0.5 * errors["inpaint"]["glass"]["rmse"]
+
+
+def test_the_policy_plans_a_grasp_from_the_learned_detector() -> None:
+    import gymnasium as gym
+
+    from transgrasp_env import PR2_GLASS_GRASP_ID
+
+    env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="rgbd", control_mode="grasp_pose")
+    try:
+        observation, info = env.reset(seed=1)
+        policy = PerceptionGraspPolicy(detector=detection_eval.detector_named("learned_rgbd"))
+        assert policy(observation) is not None
+        assert policy.last_target.model == info["target"]
+    finally:
+        env.close()
 
 
 def test_lda_mixtures_are_scikit_learns_and_its_detector_runs(tiny_set: Path) -> None:
