@@ -92,6 +92,10 @@ def test_default_grasp_logs_differ_by_every_setting_that_changes_results() -> No
              for s in (0, 1) for p in ("perceived", "truth") for a in ("right", "auto")
              for b in (False, True) for w in (640, 320)}
     assert len(stems) == 32
+    # and the tables say what perceived: the setting names a plugged-in detector
+    assert GraspEvalConfig().setting == "fixed base, right arm"
+    assert GraspEvalConfig(arm="auto", detector="learned_rgbd").setting == (
+        "fixed base, either arm, detector learned_rgbd")
 
 
 @pytest.mark.slow

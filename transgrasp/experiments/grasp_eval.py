@@ -97,9 +97,13 @@ class GraspEvalConfig(RunConfig):
 
     @property
     def setting(self) -> str:
-        """How the robot may move: 'fixed base, right arm', 'base motion, either arm', …"""
+        """How the robot may move and what perceives: 'fixed base, right arm', 'base motion,
+        either arm, detector learned_rgbd', …"""
         arm = {"auto": "either arm", "right": "right arm", "left": "left arm"}[self.arm]
-        return f"{'base motion' if self.base_motion else 'fixed base'}, {arm}"
+        parts = [f"{'base motion' if self.base_motion else 'fixed base'}, {arm}"]
+        parts += [f"{name} {value}" for name, value in (("policy", self.policy), (
+            "detector", self.detector), ("completer", self.completer)) if value]
+        return ", ".join(parts)
 
 
 def placement(seed: int, config: GraspEvalConfig) -> tuple[str, str]:
