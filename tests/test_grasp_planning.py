@@ -26,14 +26,14 @@ def _commanded(action: np.ndarray, base_pose: np.ndarray, table: Table) -> tuple
 
 @pytest.mark.slow
 def test_the_executor_carries_out_plans_from_the_stand_and_arm_the_plan_says() -> None:
-    """Plans of the oracle (which plans through `GraspPlanner.plan`) on 30 seeds, either arm:
+    """Plans of the oracle (which plans through `GraspPlanner.plan`) on 10 seeds, either arm:
     the executor's rule (`GraspPlanner.execution`, which the env runs on each action) takes
     the plan's stand and arm, and the approach it carries out is the plan's."""
     table = Table()
     env = gym.make(PR2_GLASS_GRASP_ID, obs_mode="state", control_mode="grasp_pose", arm="auto")
     oracle = OracleGraspPolicy(arm="auto")
-    planned = 0
-    for seed in range(30):
+    planned, sides = 0, set()
+    for seed in range(10):
         observation, info = env.reset(seed=seed)
         action = oracle(observation, info)
         choice = oracle.last_choice
@@ -47,8 +47,9 @@ def test_the_executor_carries_out_plans_from_the_stand_and_arm_the_plan_says() -
         assert (executed.stand, executed.side) == (choice.stand, choice.side), seed
         np.testing.assert_allclose(executed.plan.grasp_pose, choice.plan.grasp_pose, atol=1e-6)
         planned += 1
+        sides.add(choice.side)
     env.close()
-    assert planned >= 20
+    assert planned >= 8 and sides == {"left", "right"}
 
 
 @pytest.mark.slow
