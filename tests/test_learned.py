@@ -190,7 +190,9 @@ def test_lda_mixtures_are_scikit_learns_and_its_detector_runs(tiny_set: Path) ->
 
 def test_torch_and_scikit_learn_load_only_with_the_learned_methods() -> None:
     code = ("import sys, perception, policies, transgrasp.experiments.detection_eval, "
-            "transgrasp.experiments.grasp_eval, transgrasp.cli; "
-            "print(any(m in sys.modules for m in ('torch', 'sklearn')))")
+            "transgrasp.experiments.grasp_eval, transgrasp.experiments.expert_eval, "
+            "transgrasp.experiments.policy_eval, transgrasp.learning.demos, transgrasp.cli; "
+            "print([m for m in ('torch', 'sklearn', 'minari', 'stable_baselines3') "
+            "if m in sys.modules] or False)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

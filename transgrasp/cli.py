@@ -233,6 +233,26 @@ def _eval_grasp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval_expert(args: argparse.Namespace) -> int:
+    from transgrasp.experiments.expert_eval import (ExpertEvalConfig, markdown_table,
+                                                    run_expert_eval)
+
+    config = ExpertEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
+                              control_mode=args.control_mode, band=args.band)
+    _run_experiment("expert", config, run_expert_eval, markdown_table, args)
+    return 0
+
+
+def _eval_policy(args: argparse.Namespace) -> int:
+    from transgrasp.experiments.policy_eval import (PolicyEvalConfig, markdown_table,
+                                                    run_policy_eval)
+
+    config = PolicyEvalConfig(model=str(args.model), scenes=args.scenes,
+                              seed_start=args.seed_start, band=args.band)
+    _run_experiment("policy", config, run_policy_eval, markdown_table, args)
+    return 0
+
+
 def _eval_depth(args: argparse.Namespace) -> int:
     from transgrasp.experiments.depth_eval import (DepthEvalConfig, markdown_table,
                                                    run_depth_eval)
@@ -265,6 +285,45 @@ def _dataset(args: argparse.Namespace) -> int:
     print(f"wrote {len(manifest['scene_ids'])} scenes, {manifest['images']} images in the BOP "
           f"format to {args.out} (README.md there says what each folder holds; rerun to resume)")
     return 0
+
+
+def _demos(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp.learning.demos import DemoConfig, record_demos
+
+    config = DemoConfig(episodes=args.episodes, seed_start=args.seed_start,
+                        control_mode=args.control_mode, obs_mode=args.obs_mode, band=args.band,
+                        width=args.width, height=args.height)
+    with tqdm(total=config.episodes, desc="demos", unit="episode") as bar:
+        summary = record_demos(config, args.out, bar.update, restart=args.restart)
+    print(f"{summary['dataset_id']}: {summary['episodes']} episodes ({summary['lifted']} lifted, "
+          f"{summary['steps']} steps; {summary['no_grasp_found']} scenes without a grasp not "
+          f"recorded) in {args.out}: minari.load_dataset({summary['dataset_id']!r}) with "
+          f"MINARI_DATASETS_PATH={args.out} (rerun to resume)")
+    return 0
+
+
+def _add_demos_command(commands) -> None:
+    """`demos`: the scripted expert's episodes as a Minari data set."""
+    demos = commands.add_parser(
+        "demos", help="record the scripted expert's episodes as a Minari data set "
+                      "(pip install 'transgrasp[learn]')")
+    demos.add_argument("--episodes", type=int, default=100)
+    demos.add_argument("--seed-start", type=int, default=250000)
+    demos.add_argument("--control-mode", default="ee_delta",
+                       choices=["ee_delta", "base_ee_delta", "joint_pos"])
+    demos.add_argument("--obs-mode", default="state", choices=["state", "rgbd"])
+    demos.add_argument("--band", default="near_middle", choices=["near_middle", "near"],
+                       help="the task: the nearest glass 0.45-0.9 m out, or the beaker "
+                            "0.35-0.5 m out")
+    demos.add_argument("--width", type=int, default=160, help="rgbd image width")
+    demos.add_argument("--height", type=int, default=120, help="rgbd image height")
+    demos.add_argument("--out", type=Path, default=Path("runs/demos"),
+                       help="Minari's local store to write into (MINARI_DATASETS_PATH)")
+    demos.add_argument("--restart", action="store_true",
+                       help="discard the set recorded at --out and start afresh")
+    demos.set_defaults(run=_demos)
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -339,6 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_frame_commands(commands)
     _add_eval_commands(commands)
     _add_dataset_command(commands)
+    _add_demos_command(commands)
     _add_train_command(commands)
     compare = commands.add_parser(
         "compare", help="results cards (an experiment's summary JSON) side by side")
@@ -455,6 +515,23 @@ def _add_eval_commands(commands) -> None:
     _add_output_arguments(grasp, _eval_grasp, "results JSON (default runs/eval/grasp_<poses>"
                           "[_left_arm|_either_arm][_base_motion]_seeds_<S>.json: each setting "
                           "its own log to resume)")
+    expert = experiments.add_parser(
+        "expert", help="the scripted expert's low-level grasps against the grasp_pose oracle")
+    expert.add_argument("--scenes", type=int, default=100)
+    expert.add_argument("--seed-start", type=int, default=240000)
+    expert.add_argument("--control-mode", default="ee_delta",
+                        choices=["ee_delta", "base_ee_delta", "joint_pos"])
+    expert.add_argument("--band", default="near_middle", choices=["near_middle", "near"])
+    _add_output_arguments(expert, _eval_expert,
+                          "results JSON (default runs/eval/expert_<mode>_<band>_seeds_<S>.json)")
+    policy = experiments.add_parser(
+        "policy", help="a behaviour-cloned policy (transgrasp train bc) on the learning task")
+    policy.add_argument("--model", type=Path, required=True, help="the cloned policy (.pt)")
+    policy.add_argument("--scenes", type=int, default=100)
+    policy.add_argument("--seed-start", type=int, default=270000)
+    policy.add_argument("--band", default="near_middle", choices=["near_middle", "near"])
+    _add_output_arguments(policy, _eval_policy,
+                          "results JSON (default runs/eval/policy_<model>_<band>_seeds_<S>.json)")
 
 
 def _add_dataset_command(commands) -> None:
@@ -483,13 +560,19 @@ def _add_dataset_command(commands) -> None:
 def _train(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    if args.model == "bc":
+        return _train_bc(args)
+    if len(args.data) != 1:
+        raise ValueError(f"train {args.model} reads one data set, got --data {args.data}")
+    args.data = args.data[0]
     if args.model == "lda":
         return _train_lda(args)
     from transgrasp.learning.train import TrainConfig, train
 
     inputs = args.inputs or ("rgb" if args.model == "segmenter" else "completion")
-    config = TrainConfig(kind=args.model, inputs=inputs, steps=args.steps, batch=args.batch,
-                         learning_rate=args.learning_rate, seed=args.seed,
+    config = TrainConfig(kind=args.model, inputs=inputs, steps=args.steps or 1500,
+                         batch=args.batch or 8, learning_rate=args.learning_rate or 3e-3,
+                         seed=args.seed,
                          validation_share=args.validation_share,
                          checkpoint_every=args.checkpoint_every)
     if not (args.data / "dataset.json").is_file():
@@ -534,23 +617,51 @@ def _train_lda(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train_bc(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from transgrasp.learning.bc import BCConfig, train_bc
+
+    config = BCConfig(steps=args.steps or 20000, batch=args.batch or 256,
+                      learning_rate=args.learning_rate or 1e-3, seed=args.seed,
+                      validation_share=args.validation_share,
+                      checkpoint_every=args.checkpoint_every)
+    with tqdm(total=config.steps, desc="training bc", unit="step") as bar:
+        def progress(step: int, loss: float) -> None:
+            bar.n = step
+            bar.set_postfix(loss=f"{loss:.4f}", refresh=False)
+            bar.refresh()
+
+        card = train_bc(config, args.data, args.out, progress, args.restart,
+                        command=" ".join(["transgrasp", *sys.argv[1:]]))
+    last = card["history"][-1]
+    print(f"cloned {card['episodes']['training']} lifted episodes ({card['transitions']} steps) "
+          f"in {card['seconds'] / 60:.1f} min: loss {last['loss']:.4f}, validation "
+          f"{last['validation_loss']:.4f}; wrote {args.out} (evaluate: transgrasp eval policy "
+          f"--model {args.out})")
+    return 0
+
+
 def _add_train_command(commands) -> None:
     """`train`: a learned segmenter or depth completer from a data set."""
     parser = commands.add_parser(
         "train", help="train a learned glass segmenter or depth completer on a data set "
                       "(pip install 'transgrasp[learn]')")
-    parser.add_argument("model", choices=["segmenter", "completer", "lda"],
-                        help="a U-Net glass segmenter, a U-Net depth completer, or the "
-                             "thesis's LDA patch detector")
-    parser.add_argument("--data", type=Path, required=True,
-                        help="a set `transgrasp dataset` wrote")
+    parser.add_argument("model", choices=["segmenter", "completer", "lda", "bc"],
+                        help="a U-Net glass segmenter, a U-Net depth completer, the "
+                             "thesis's LDA patch detector, or a behaviour-cloned policy")
+    parser.add_argument("--data", type=Path, required=True, nargs="+",
+                        help="a set `transgrasp dataset` wrote (bc: Minari stores "
+                             "`transgrasp demos` wrote, one or more)")
     parser.add_argument("--out", type=Path, required=True,
                         help="the model file to write (.pt; .npz for lda)")
     parser.add_argument("--inputs", choices=["rgb", "rgbd", "completion"], default=None,
                         help="the segmenter's: colour (rgb, default) or colour and depth (rgbd)")
-    parser.add_argument("--steps", type=int, default=1500)
-    parser.add_argument("--batch", type=int, default=8)
-    parser.add_argument("--learning-rate", type=float, default=3e-3)
+    parser.add_argument("--steps", type=int, default=None,
+                        help="default 1500 (segmenter, completer), 20000 (bc)")
+    parser.add_argument("--batch", type=int, default=None, help="default 8 (U-Nets), 256 (bc)")
+    parser.add_argument("--learning-rate", type=float, default=None,
+                        help="default 3e-3 (U-Nets), 1e-3 (bc)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--validation-share", type=float, default=0.05,
                         help="share of the scenes held out to validate on")
