@@ -6,8 +6,8 @@ rgb image and a depth image of the same camera; "TransGrasp Kinect" is rgb + dep
 truth (geom and object ids, ideal depth, depth behind glass) through the full depth model.
 Targets (issue 3): >= 25 frames/s at 640x480, and the sensor model's own cost <= 30 % of
 the rendering cost. `--raytraced` adds the ray-traced Kinect (`model="raytraced"`: IR image
-traced, depth matched and registered, colour path-traced, ground truth), timed after one
-warm-up frame, best of two runs of three (the JIT compiles kernels for the first few frames);
+traced, depth matched and registered, colour path-traced, ground truth), timed after three
+warm-up frames, best of two runs of three (the JIT compiles kernels for the first few frames);
 target (issue 40): <= 4 s a 640x480 frame.
 """
 
@@ -25,9 +25,10 @@ from transgrasp_env.pr2.names import HEAD_CAMERA
 from transgrasp_env.sensors import KinectSensor
 
 
-def best_rate(call, frames: int, repeats: int) -> float:
-    """Frames per second, best of `repeats` runs of `frames` calls (after one warm-up)."""
-    call()
+def best_rate(call, frames: int, repeats: int, warm_up: int = 1) -> float:
+    """Frames per second, best of `repeats` runs of `frames` calls (after `warm_up` calls)."""
+    for _ in range(warm_up):
+        call()
     best = 0.0
     for _ in range(repeats):
         start = time.perf_counter()
@@ -77,7 +78,8 @@ def main() -> None:
     sensor.close()
     if args.raytraced:
         with KinectSensor(scene, args.width, args.height, model="raytraced") as traced:
-            rate = best_rate(lambda: traced.capture(data, rng), min(args.frames, 3), 2)
+            rate = best_rate(lambda: traced.capture(data, rng), min(args.frames, 3), 2,
+                             warm_up=3)
             rates.append((f"ray-traced Kinect ({traced.variant}): IR traced + matched, colour "
                           "path-traced, ground truth", rate))
 

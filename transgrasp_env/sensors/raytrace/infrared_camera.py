@@ -3,16 +3,28 @@
 from __future__ import annotations
 
 from types import ModuleType
+from typing import NamedTuple
 
 import numpy as np
 
 from transgrasp_env.sensors.raytrace.dot_pattern import dot_pixels
-from transgrasp_env.sensors.raytrace.light_transport import (gather_dots, pixel_rays,
-                                                              trace_to_surfaces)
+from transgrasp_env.sensors.raytrace.light_transport import (DotFootprints, SurfaceHits,
+                                                              dot_footprints, gather_dots,
+                                                              pixel_rays, trace_to_surfaces)
 from transgrasp_env.sensors.raytrace.raytrace_config import RaytraceConfig
 
 
 REFERENCE_PEAK = 240.0  # grey level of a dot's peak in the reference image
+
+
+class TracedView(NamedTuple):
+    """Where the dots landed, where the camera's rays (`pixel`: each one's flat pixel) did,
+    and the dots' footprints there."""
+
+    dots: SurfaceHits
+    seen: SurfaceHits
+    pixel: np.ndarray
+    footprints: DotFootprints
 
 
 class InfraredCamera:
@@ -32,32 +44,50 @@ class InfraredCamera:
         # a dot's peak on a white wall 1 m ahead is 1: Φ / (2π σ²) · 1/π = 1
         self._dot_power = 2 * np.pi ** 2 * self.dot_sigma_rad ** 2 / config.beams_per_dot
 
-    def radiance(self, mi: ModuleType, scene, world_from_ir: np.ndarray,
-                 rng: np.random.Generator) -> np.ndarray:
-        """(H, W) float32 IR radiance, 1 = a dot's peak on a white wall at 1 m."""
+    def trace(self, mi: ModuleType, scene, world_from_ir: np.ndarray,
+              rng: np.random.Generator) -> TracedView:
+        """Traces the dots and the camera's rays (all of the IR's Mitsuba work, every core);
+        all of the frame's IR randomness but the noise is drawn here."""
         config = self.config
         rotation, origin = world_from_ir[:3, :3], world_from_ir[:3, 3]
         beams = np.repeat(self._dot_directions, config.beams_per_dot, axis=0) @ rotation.T
         projector = origin + rotation[:, 0] * self.baseline
         dots = trace_to_surfaces(mi, scene, np.broadcast_to(projector, beams.shape), beams, rng,
                                  config.max_bounces)
-        power = self._dot_power * dots.throughput
         directions, pixel = pixel_rays(self.K, self.width, self.height, config.ir_samples, rng)
         directions = directions @ rotation.T
         seen = trace_to_surfaces(mi, scene, np.broadcast_to(origin, directions.shape),
                                  directions, rng, config.max_bounces)
-        radiance = gather_dots(mi, scene, seen, dots, power, self.dot_sigma_rad) * seen.throughput
-        image = np.bincount(pixel[seen.ray], weights=radiance, minlength=self.width * self.height)
-        return (image / (len(pixel) // (self.width * self.height))).reshape(self.height, self.width).astype(np.float32)
+        return TracedView(dots, seen, pixel,
+                          dot_footprints(mi, scene, seen, dots, self.dot_sigma_rad))
 
-    def exposed(self, radiance: np.ndarray, rng: np.random.Generator | None,
+    def gather(self, traced: TracedView) -> np.ndarray:
+        """(H, W) float32 IR radiance of a traced view, 1 = a dot's peak on a white wall at
+        1 m (numpy alone: it runs beside another render)."""
+        dots, seen, pixel, footprints = traced
+        power = self._dot_power * dots.throughput
+        radiance = gather_dots(seen, dots, power, footprints) * seen.throughput
+        image = np.bincount(pixel[seen.ray], weights=radiance, minlength=self.width * self.height)
+        samples = len(pixel) // (self.width * self.height)
+        return (image / samples).reshape(self.height, self.width).astype(np.float32)
+
+    def radiance(self, mi: ModuleType, scene, world_from_ir: np.ndarray,
+                 rng: np.random.Generator) -> np.ndarray:
+        """(H, W) float32 IR radiance: `trace`, then `gather`."""
+        return self.gather(self.trace(mi, scene, world_from_ir, rng))
+
+    def noise(self, rng: np.random.Generator) -> np.ndarray:
+        """(2, H, W) standard normals for `exposed`: photon and read noise."""
+        return rng.standard_normal((2, self.height, self.width)).astype(np.float32)
+
+    def exposed(self, radiance: np.ndarray, rng: np.random.Generator | np.ndarray | None,
                 gain: float | None = None) -> np.ndarray:
-        """The 8-bit IR image: `gain` (default `ir_gain`), photon and read noise (none if
-        `rng` is None), clipping."""
+        """The 8-bit IR image: `gain` (default `ir_gain`), photon and read noise (drawn from
+        `rng`, or `noise` already drawn; none if None), clipping."""
         config = self.config
         grey = radiance * np.float32(config.ir_gain if gain is None else gain)
         if rng is not None:
-            noise = rng.standard_normal((2,) + grey.shape).astype(np.float32)
+            noise = self.noise(rng) if isinstance(rng, np.random.Generator) else rng
             grey = (grey + np.sqrt(config.ir_shot_noise * grey) * noise[0]
                     + np.float32(config.ir_read_noise) * noise[1])
         return np.clip(np.rint(grey), 0, 255).astype(np.uint8)

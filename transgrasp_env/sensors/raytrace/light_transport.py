@@ -119,23 +119,77 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
     return SurfaceHits(*(np.concatenate(c) for c in zip(*parts)))
 
 
-def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
-                dot_power: np.ndarray, dot_sigma_rad: float) -> np.ndarray:
-    """(M,) radiance toward the camera at each camera hit: the dots around it, each a
-    Gaussian spot of σ = `dot_sigma_rad` · its beam's length, times the surface's BSDF."""
-    if len(dots.ray) == 0 or len(camera.ray) == 0:
-        return np.zeros(len(camera.ray))
-    sigma = (dot_sigma_rad * dots.length).astype(np.float32)
-    tree = cKDTree(dots.point)
-    distance, index = tree.query(camera.point, k=_NEIGHBOURS,
+@dataclass(frozen=True)
+class DotPairs:
+    """(camera hit, dot) pairs within the dot's footprint: the hit's and the dot's index,
+    the dot's σ there and their distance."""
+
+    hit: np.ndarray
+    near: np.ndarray
+    spot: np.ndarray
+    gap: np.ndarray
+
+
+def dot_pairs(tree: cKDTree | None, sigma: np.ndarray, points: np.ndarray, hits: np.ndarray) -> DotPairs:
+    """The pairs of camera hits `hits` (indices into `points`, ascending) and the dots of
+    `tree` (σ `sigma` each) within `_FOOTPRINT_REACH` σ, `_NEIGHBOURS` at most a hit."""
+    if len(hits) == 0:
+        none = np.zeros(0, np.intp)
+        return DotPairs(none, none, np.zeros(0, np.float32), np.zeros(0, np.float32))
+    distance, index = tree.query(points[hits], k=_NEIGHBOURS,
                                  distance_upper_bound=_FOOTPRINT_REACH * float(sigma.max()),
                                  workers=-1)
-    # (camera hit, dot) pairs within reach; "none found" is index len(dots) at distance inf
+    # "none found" is index len(dots) at distance inf
     spots = np.append(sigma, np.float32(0.0))[index]
     gaps = distance.astype(np.float32)
     pair = np.flatnonzero(gaps < _FOOTPRINT_REACH * spots)
-    hit, near = pair // index.shape[1], index.ravel()[pair]
-    spot, gap = spots.ravel()[pair], gaps.ravel()[pair]
+    return DotPairs(hits[pair // index.shape[1]], index.ravel()[pair], spots.ravel()[pair],
+                    gaps.ravel()[pair])
+
+
+@dataclass(frozen=True)
+class DotFootprints:
+    """What the gathering needs of the dots: their kd-tree and σ (`dot_sigma_rad` · beam
+    length), and Mitsuba's BSDF values for the pairs on glossy surfaces (rough metal), which
+    are evaluated with the tracing so that the gathering itself is numpy alone."""
+
+    tree: cKDTree | None
+    sigma: np.ndarray
+    glossy: DotPairs
+    glossy_values: np.ndarray
+
+
+def dot_footprints(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
+                   dot_sigma_rad: float) -> DotFootprints:
+    """The dots' footprints, and the BSDF at each glossy camera hit for light along each
+    nearby dot's last segment (the camera's last segment traced again for Mitsuba's `eval`)."""
+    sigma = (dot_sigma_rad * dots.length).astype(np.float32)
+    tree = cKDTree(dots.point) if len(dots.ray) and len(camera.ray) else None
+    hits = np.flatnonzero(camera.glossy) if tree is not None else np.zeros(0, np.intp)
+    glossy = dot_pairs(tree, sigma, camera.point, hits)
+    values = np.zeros(len(glossy.hit), np.float32)
+    if len(glossy.hit):
+        pick, size = glossy.hit, padded_size(len(glossy.hit))
+        ray = mi.Ray3f(mi.Point3f(_pad(camera.origin[pick], size, 1e7).T),
+                       mi.Vector3f(_pad(camera.direction[pick], size, 1.0).T))
+        si = scene.ray_intersect(ray)
+        bsdf = si.bsdf(ray)
+        to_light = si.to_local(mi.Vector3f(_pad(-dots.direction[glossy.near], size, 1.0).T))
+        evaluated = bsdf.eval(mi.BSDFContext(), si, to_light, si.is_valid())
+        _evaluate(evaluated)
+        values = np.nan_to_num(_np(evaluated)[0][:len(pick)])
+    return DotFootprints(tree, sigma, glossy, values)
+
+
+def gather_dots(camera: SurfaceHits, dots: SurfaceHits, dot_power: np.ndarray,
+                footprints: DotFootprints) -> np.ndarray:
+    """(M,) radiance toward the camera at each camera hit: the dots around it, each a
+    Gaussian spot of its footprint's σ, times the surface's BSDF. Numpy only."""
+    if footprints.tree is None:
+        return np.zeros(len(camera.ray))
+    pairs = dot_pairs(footprints.tree, footprints.sigma, camera.point,
+                      np.arange(len(camera.ray)))
+    hit, near, spot, gap = pairs.hit, pairs.near, pairs.spot, pairs.gap
     if len(hit) == 0:
         return np.zeros(len(camera.ray))
     irradiance = dot_power[near] * np.exp(-0.5 * (gap / spot) ** 2) / (2 * np.pi * spot ** 2)
@@ -147,16 +201,8 @@ def gather_dots(mi: ModuleType, scene, camera: SurfaceHits, dots: SurfaceHits,
     cos_view = -np.einsum("ij,ij->i", camera.normal, camera.direction)[hit]
     value = np.where(cos_light * cos_view > 0, camera.albedo[hit] / np.pi * np.abs(cos_light), 0.0)
     glossy = np.flatnonzero(camera.glossy[hit])
-    if len(glossy):  # rough metal: Mitsuba's own eval, at the camera's last segment traced again
-        pick, size = hit[glossy], padded_size(len(glossy))
-        ray = mi.Ray3f(mi.Point3f(_pad(camera.origin[pick], size, 1e7).T),
-                       mi.Vector3f(_pad(camera.direction[pick], size, 1.0).T))
-        si = scene.ray_intersect(ray)
-        bsdf = si.bsdf(ray)
-        to_light = si.to_local(mi.Vector3f(_pad(-dots.direction[near[glossy]], size, 1.0).T))
-        evaluated = bsdf.eval(mi.BSDFContext(), si, to_light, si.is_valid())
-        _evaluate(evaluated)
-        value[glossy] = np.nan_to_num(_np(evaluated)[0][:len(glossy)])
+    if len(glossy):  # the same pairs, in the same order, as `footprints.glossy`
+        value[glossy] = footprints.glossy_values
     return np.bincount(hit, weights=irradiance * value, minlength=len(camera.ray))
 
 

@@ -5,6 +5,8 @@ into depth (`depth_from_ir`), the depth is registered to the colour camera
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import mujoco
 import numpy as np
 
@@ -105,24 +107,34 @@ class RaytracedKinect:
 
     def capture(self, data: mujoco.MjData, world_from_camera: np.ndarray,
                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(rgb uint8, depth float32 m registered to the colour camera, IR uint8) of `data`."""
+        """(rgb uint8, depth float32 m registered to the colour camera, IR uint8) of `data`.
+
+        The IR view is traced first (all its Mitsuba work); the colour image then renders on a
+        second thread while this one gathers the dots and matches (numpy and OpenCV).
+        The random numbers are drawn in the same order as one after the other."""
         mi, config = self.mi, self.config
         colour_from_ir = np.eye(4)
         colour_from_ir[0, 3] = config.colour_to_ir
         world_from_ir = world_from_camera @ colour_from_ir
         self._ir.update(data)
-        radiance = self.ir_camera.radiance(mi, self._ir.scene, world_from_ir, rng)
-        ir = self.ir_camera.exposed(radiance, rng)
-        depth_ir = depth_from_ir(ir, self.reference(), float(self.K[0, 0]), self.baseline,
-                                 config.reference_distance, self.near, self.far,
-                                 config.window_px, config.min_score, config.uniqueness)
-        depth = register_depth(depth_ir, self.K, self.K, colour_from_ir,
-                               (self.height, self.width))
+        traced = self.ir_camera.trace(mi, self._ir.scene, world_from_ir, rng)
+        noise = self.ir_camera.noise(rng)
+        colour_seed = int(rng.integers(2**31))
         self._colour.update(data)
         params = self._colour.params
         params["colour_camera.to_world"] = mi.Transform4f(_look_at(mi, world_from_camera).matrix)
         params.update()
-        image = mi.render(self._colour.scene, params, seed=int(rng.integers(2**31)),
-                          spp=config.colour_samples)
-        rgb = np.clip(np.asarray(image.numpy())[..., :3] * 255.0, 0, 255).round().astype(np.uint8)
+        with ThreadPoolExecutor(1) as pool:
+            colour = pool.submit(self._render_colour, colour_seed)
+            ir = self.ir_camera.exposed(self.ir_camera.gather(traced), noise)
+            depth_ir = depth_from_ir(ir, self.reference(), float(self.K[0, 0]), self.baseline,
+                                     config.reference_distance, self.near, self.far,
+                                     config.window_px, config.min_score, config.uniqueness)
+            depth = register_depth(depth_ir, self.K, self.K, colour_from_ir,
+                                   (self.height, self.width))
+            rgb = colour.result()
         return rgb, depth, ir
+
+    def _render_colour(self, seed: int) -> np.ndarray:
+        image = self.mi.render(self._colour.scene, seed=seed, spp=self.config.colour_samples)
+        return np.clip(np.asarray(image.numpy())[..., :3] * 255.0, 0, 255).round().astype(np.uint8)
