@@ -95,11 +95,13 @@ class ScriptedExpert:
         self._settled = False
         self._sent: np.ndarray | None = None  # world tool pose the last action aimed for
         self._grip = np.nan  # m: the closing command once the pads are on the glass
+        self._advanced_from: tuple[np.ndarray, np.ndarray] | None = None  # (target, tool)
 
     def __call__(self, observation: dict, info: dict) -> np.ndarray:
         if self.plan is None:
             self._begin(observation, info)
         if self.phase is Phase.GAVE_UP:
+            self._advanced_from = None
             return self._hold(observation)
         step = self._next(observation)
         return self._action(step, observation)
@@ -241,12 +243,27 @@ class ScriptedExpert:
             tool = np.asarray(observation["tool_pose"], float)[:3, 3]
         delta = self._delta(goal)
         action = np.concatenate((delta, [gripper])).astype(np.float32)
-        advance_target(self._target, np.clip(action, -1, 1).astype(float), tool,
-                       EndEffectorDelta.POSITION_STEP, EndEffectorDelta.ROTATION_STEP,
-                       EndEffectorDelta.TARGET_LEAD)
+        self._advanced_from = (self._target.copy(), tool)
+        self._advance(action)
         if self.control_mode == "base_ee_delta":
             return np.concatenate(([0.0, 0.0, 0.0], action)).astype(np.float32)
         return action
+
+    def _advance(self, action: np.ndarray) -> None:
+        """Moves the emulated env target as the env moves it on `action` (7 entries)."""
+        advance_target(self._target, np.clip(action, -1, 1).astype(float),
+                       self._advanced_from[1], EndEffectorDelta.POSITION_STEP,
+                       EndEffectorDelta.ROTATION_STEP, EndEffectorDelta.TARGET_LEAD)
+
+    def executed(self, action: np.ndarray) -> None:
+        """The env was sent `action`, not the last one this expert gave (a demonstration
+        set's injected noise, DART-style): its emulation of the env's target follows it, so
+        the next action corrects from where the arm really goes."""
+        if self.control_mode == "joint_pos" or self._advanced_from is None:
+            return
+        action = np.asarray(action, float)
+        self._target = self._advanced_from[0].copy()
+        self._advance(action[3:] if self.control_mode == "base_ee_delta" else action)
 
     def _delta(self, goal: np.ndarray) -> np.ndarray:
         """The 6 ee_delta entries that move the env's target onto `goal` (or toward it, by

@@ -12,8 +12,8 @@ from policies import ScriptedExpert
 from policies.cloned import ClonedPolicy, state_features
 from policies.scripted_expert import Phase
 from transgrasp.learning.bc import BCConfig, train_bc
-from transgrasp.learning.demos import (DemoConfig, DemoError, demo_dataset_id, episode_seeds,
-                                       load_demos, record_demos)
+from transgrasp.learning.demos import (DemoConfig, DemoError, ExecutedNoise, demo_dataset_id,
+                                       episode_seeds, load_demos, record_demos)
 from transgrasp.learning.rl import RLConfig, train_rl
 from transgrasp.learning.task import TASK_STEPS, make_task_env
 
@@ -89,6 +89,38 @@ def test_demos_refuse_to_resume_a_set_of_other_settings(demo_store) -> None:
         record_demos(DemoConfig(episodes=2, seed_start=EXPERT_SEEDS[0] + 7), out)
     with pytest.raises(DemoError, match="no demonstrations"):
         load_demos(out, "transgrasp/pr2-glass-grasp/nothing-v0")
+
+
+def test_injected_noise_is_seeded_spares_the_gripper_and_the_expert_corrects_from_it() -> None:
+    env = ExecutedNoise(make_task_env(), 0.3)
+    action = np.array([1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.25], np.float32)
+    executed = []
+    for _ in range(2):
+        env.reset(seed=EXPERT_SEEDS[0])
+        env.step(action)
+        executed.append(env.executed.copy())
+    np.testing.assert_array_equal(executed[0], executed[1])
+    assert executed[0][-1] == action[-1] and not np.allclose(executed[0][:-1], action[:-1])
+    assert np.all(np.abs(executed[0]) <= 1.0)
+    # the expert's next action makes up for what the noise did to the env's target
+    observation, info = env.reset(seed=EXPERT_SEEDS[0])
+    expert, twin = ScriptedExpert(), ScriptedExpert()
+    clean = expert(observation, info)
+    np.testing.assert_array_equal(twin(observation, info), clean)
+    pushed = clean.copy()
+    pushed[0] = -1.0  # the target sent the other way along x
+    expert.executed(pushed)
+    observation, *_ = env.unwrapped.step(pushed)  # noise-free: the test picks the error
+    twin.executed(clean)
+    assert expert(observation, info)[0] > twin(observation, info)[0]
+    env.close()
+
+
+def test_noise_settings_are_checked() -> None:
+    with pytest.raises(DemoError, match="noise must be in"):
+        DemoConfig(noise=-0.1)
+    with pytest.raises(DemoError, match="joint angles"):
+        DemoConfig(noise=0.2, control_mode="joint_pos")
 
 
 def test_behaviour_cloning_fits_the_demos_and_acts_on_observations(demo_store, tmp_path

@@ -7,6 +7,10 @@ episode per seed from `seed_start`, into `out` as Minari's local store
 added to the set and its log beside it (`<id>.json`: the settings, each episode's env
 seed, the seeds without a grasp) is rewritten: a rerun goes on from there. Scenes where the expert finds no grasp are not stepped, so not kept
 (the summary counts them); failed grasps are kept (their episodes end truncated).
+
+`noise` > 0 injects seeded Gaussian noise into the arm's entries of each action before the
+env runs it, DART-style (Laskey et al. 2017): the set records the expert's own action for
+the states the noise leads to, so a clone learns to come back to the path.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from policies.scripted_expert import EXPERT_CONTROL_MODES, Phase, ScriptedExpert
@@ -36,7 +41,8 @@ class DemoError(ValueError):
 @dataclass(frozen=True)
 class DemoConfig:
     """`episodes` expert episodes from env seed `seed_start`, in `control_mode`, observed
-    in `obs_mode` (rgbd at `width`×`height`), on the task's `band`."""
+    in `obs_mode` (rgbd at `width`×`height`), on the task's `band`; `noise`: σ of the
+    noise injected into the arm's action entries (in action units, of [-1, 1]; 0: none)."""
 
     episodes: int = 100
     seed_start: int = 250000
@@ -45,8 +51,14 @@ class DemoConfig:
     band: str = "near_middle"
     width: int = 160
     height: int = 120
+    noise: float = 0.0
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.noise < 1.0:
+            raise DemoError(f"noise must be in [0, 1) (σ in action units), got {self.noise}")
+        if self.noise and self.control_mode == "joint_pos":
+            raise DemoError("noise is injected into ee_delta and base_ee_delta actions; "
+                            "joint_pos actions are joint angles")
         if self.episodes < 1:
             raise DemoError(f"episodes must be at least 1, got {self.episodes}")
         if self.seed_start < 0:
@@ -92,6 +104,30 @@ def load_demos(out: Path, dataset_id: str):
                             f"`transgrasp demos --out {out}`") from exc
 
 
+class ExecutedNoise(gym.Wrapper):
+    """Runs each action with Gaussian noise of σ `noise` on its arm entries (all but the
+    last, the gripper), clipped to the action space; the noise is drawn from the reset's
+    seed. `executed` is the action the env last ran."""
+
+    def __init__(self, env: gym.Env, noise: float) -> None:
+        super().__init__(env)
+        self.noise = noise
+        self.executed: np.ndarray | None = None
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng([seed, 0xDA27])
+        return self.env.reset(seed=seed, options=options)
+
+    def step(self, action):
+        action = np.array(action, np.float32)
+        action[:-1] += self._rng.normal(0.0, self.noise, len(action) - 1).astype(np.float32)
+        space = self.action_space
+        self.executed = np.clip(action, space.low, space.high)
+        return self.env.step(self.executed)
+
+
 def _settings_path(out: Path, config: DemoConfig) -> Path:
     return Path(out) / f"{demo_dataset_id(config).replace('/', '__')}.json"
 
@@ -131,7 +167,8 @@ def record_demos(config: DemoConfig, out: Path, progress: Callable[[int], object
         env = make_task_env(config.band, obs_mode=config.obs_mode,
                             control_mode=config.control_mode, width=config.width,
                             height=config.height)
-        collector = DataCollector(env, record_infos=False, jpeg_encoding=False)
+        noisy = ExecutedNoise(env, config.noise) if config.noise else None
+        collector = DataCollector(noisy or env, record_infos=False, jpeg_encoding=False)
         expert = ScriptedExpert(config.control_mode)
         steps, seconds, pending = 0, 0.0, 0
         try:
@@ -145,6 +182,8 @@ def record_demos(config: DemoConfig, out: Path, progress: Callable[[int], object
                     start = time.perf_counter()
                     while True:
                         observation, _, terminated, truncated, info = collector.step(action)
+                        if noisy is not None:
+                            expert.executed(noisy.executed)
                         steps += 1
                         if terminated or truncated:
                             break
@@ -177,7 +216,9 @@ def _flush(collector, dataset, dataset_id: str, config: DemoConfig):
         warnings.filterwarnings("ignore", category=UserWarning, module="minari")
         return collector.create_dataset(
             dataset_id=dataset_id, eval_env=collector.env.spec,
-            algorithm_name=f"policies.ScriptedExpert({config.control_mode!r})",
+            algorithm_name=f"policies.ScriptedExpert({config.control_mode!r})" + (
+                f" with DART noise σ={config.noise} run, its own actions recorded"
+                if config.noise else ""),
             author="TransGrasp",
             description=(f"Scripted-expert (an oracle: privileged object poses) episodes of "
                          f"TransGrasp/PR2GlassGrasp-v0, the learning task {config.band} "
