@@ -127,6 +127,8 @@ def test_bad_training_settings_and_model_files_are_named(tmp_path: Path) -> None
         TrainConfig(kind="detector")
     with pytest.raises(WeightsError, match="no model file"):
         LearnedSegmenter(tmp_path / "missing.pt")
+    with pytest.raises(ValueError, match="contact_threshold"):
+        LearnedSegmenter(contact_threshold=1.5)
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     with pytest.raises(WeightsError, match="not a readable model"):
         LearnedCompleter(tmp_path / "junk.pt")

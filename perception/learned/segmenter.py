@@ -21,16 +21,20 @@ from perception.learned.weights import load_model
 class LearnedSegmenter:
     """`weights`: a model file from `transgrasp train segmenter`, or a shipped model's name
     ("segmenter_rgb", "segmenter_rgbd"). A pixel is glass where its probability exceeds
-    `threshold`; an instance needs `min_area` px of a 640×480 frame (scaled to the frame).
-    Both were chosen on the learned methods' tuning seeds 15000–15019 (Table 6.1's scenes).
-    The table plane is fitted to the depth where it reads (for pose estimation)."""
+    `threshold`, and where two glass objects meet where the contact probability exceeds
+    `contact_threshold` (the contact head, trained on 1-px lines, rarely rises above 0.2);
+    an instance needs `min_area` px of a 640×480 frame (scaled to the frame). The defaults
+    are the RGB model's, chosen on the learned methods' tuning seeds 16000–16119 (Table
+    6.1's scenes); the table plane is fitted to the depth where it reads (for pose)."""
 
-    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.8,
-                 min_area: int = 240) -> None:
-        if not 0 < threshold < 1:
-            raise ValueError(f"threshold must be in (0, 1), got {threshold}")
+    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.7,
+                 contact_threshold: float = 0.1, min_area: int = 240) -> None:
+        for name, value in (("threshold", threshold), ("contact_threshold", contact_threshold)):
+            if not 0 < value < 1:
+                raise ValueError(f"{name} must be in (0, 1), got {value}")
         self.model, self.inputs, self.meta = load_model(weights, "segmenter")
-        self.threshold, self.min_area = threshold, min_area
+        self.threshold, self.contact_threshold = threshold, contact_threshold
+        self.min_area = min_area
         self.table_config = DetectionConfig()
 
     def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -48,7 +52,7 @@ class LearnedSegmenter:
         clock = time.perf_counter()
         height, width = depth.shape
         scale = (width * height) / (glass.shape[0] * glass.shape[1])
-        labels = instance_labels(glass > self.threshold, contact > self.threshold,
+        labels = instance_labels(glass > self.threshold, contact > self.contact_threshold,
                                  max(1, round(self.min_area * 640 * 480 / (width * height)
                                               / scale)))
         full = cv2.resize(labels.astype(np.int16), (width, height),
