@@ -17,6 +17,7 @@ from perception import Detection
 from perception.learned import (LearnedCompleter, LearnedSegmenter, NetworkSpec, UNet,
                                 WeightsError, instance_labels, load_model, contacts_of)
 from perception.learned.lda import LdaDetector, LdaModel, dense_sift, words
+from perception.learned.segmenter import TUNED
 from perception.learned.weights import SHIPPED, SHIPPED_NAMES
 from policies import PerceptionGraspPolicy
 from transgrasp.dataset import DatasetConfig, write_dataset
@@ -129,6 +130,9 @@ def test_bad_training_settings_and_model_files_are_named(tmp_path: Path) -> None
         LearnedSegmenter(tmp_path / "missing.pt")
     with pytest.raises(ValueError, match="contact_threshold"):
         LearnedSegmenter(contact_threshold=1.5)
+    rgbd = LearnedSegmenter("segmenter_rgbd", min_area=100)  # its own tuned thresholds
+    assert (rgbd.threshold, rgbd.contact_threshold, rgbd.min_area) == (
+        *TUNED["segmenter_rgbd"][:2], 100)
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     with pytest.raises(WeightsError, match="not a readable model"):
         LearnedCompleter(tmp_path / "junk.pt")

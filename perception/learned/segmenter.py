@@ -18,24 +18,31 @@ from perception.learned.instances import instance_labels
 from perception.learned.weights import load_model
 
 
+# (glass threshold, contact threshold, smallest object in px at 640×480) per shipped model,
+# chosen on the learned methods' tuning seeds 16000–16119 (Table 6.1's scenes)
+TUNED = {"segmenter_rgb": (0.7, 0.1, 240), "segmenter_rgbd": (0.8, 0.1, 400)}
+
+
 class LearnedSegmenter:
     """`weights`: a model file from `transgrasp train segmenter`, or a shipped model's name
     ("segmenter_rgb", "segmenter_rgbd"). A pixel is glass where its probability exceeds
     `threshold`, and where two glass objects meet where the contact probability exceeds
     `contact_threshold` (the contact head, trained on 1-px lines, rarely rises above 0.2);
-    an instance needs `min_area` px of a 640×480 frame (scaled to the frame). The defaults
-    are the RGB model's, chosen on the learned methods' tuning seeds 16000–16119 (Table
-    6.1's scenes); the table plane is fitted to the depth where it reads (for pose)."""
+    an instance needs `min_area` px of a 640×480 frame (scaled to the frame). Unset, they
+    are the shipped model's `TUNED` values (the RGB model's for a file). The table plane is
+    fitted to the depth where it reads (for pose estimation)."""
 
-    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float = 0.7,
-                 contact_threshold: float = 0.1, min_area: int = 240) -> None:
+    def __init__(self, weights: str | Path = "segmenter_rgb", threshold: float | None = None,
+                 contact_threshold: float | None = None, min_area: int | None = None) -> None:
+        tuned = TUNED.get(str(weights), TUNED["segmenter_rgb"])
+        threshold = tuned[0] if threshold is None else threshold
+        contact_threshold = tuned[1] if contact_threshold is None else contact_threshold
         for name, value in (("threshold", threshold), ("contact_threshold", contact_threshold)):
             if not 0 < value < 1:
                 raise ValueError(f"{name} must be in (0, 1), got {value}")
         self.model, self.inputs, self.meta = load_model(weights, "segmenter")
         self.threshold, self.contact_threshold = threshold, contact_threshold
-        self.min_area = min_area
-        self.table_config = DetectionConfig()
+        self.min_area = tuned[2] if min_area is None else min_area
 
     def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Glass and glass-contact probabilities at the network's 320×240."""

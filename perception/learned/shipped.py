@@ -14,9 +14,8 @@ def segmenter_rgb() -> LearnedSegmenter:
 
 
 def segmenter_rgbd() -> LearnedSegmenter:
-    """The U-Net glass detector from colour and the Kinect's depth, at its own thresholds
-    (chosen on the tuning seeds 16000–16119 as the RGB model's)."""
-    return LearnedSegmenter("segmenter_rgbd", threshold=0.8, contact_threshold=0.1, min_area=400)
+    """The U-Net glass detector from colour and the Kinect's depth."""
+    return LearnedSegmenter("segmenter_rgbd")
 
 
 def completer() -> LearnedCompleter:
