@@ -43,6 +43,7 @@ class LearnedSegmenter:
         self.model, self.inputs, self.meta = load_model(weights, "segmenter")
         self.threshold, self.contact_threshold = threshold, contact_threshold
         self.min_area = tuned[2] if min_area is None else min_area
+        self.table_config = DetectionConfig()
 
     def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Glass and glass-contact probabilities at the network's 320×240."""
