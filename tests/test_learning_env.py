@@ -11,9 +11,9 @@ import pytest
 from policies import ScriptedExpert
 from policies.cloned import ClonedPolicy, state_features
 from policies.scripted_expert import Phase
-from transgrasp.learning.bc import BCConfig, lifted_episodes, train_bc
-from transgrasp.learning.demos import (DemoConfig, DemoError, ExecutedNoise, ExecutedPolicy,
-                                       demo_dataset_id, episode_seeds, load_demos, record_demos)
+from transgrasp.learning.bc import BCConfig, train_bc
+from transgrasp.learning.demos import (DemoConfig, DemoError, ExecutedNoise, demo_dataset_id,
+                                       episode_seeds, load_demos, record_demos)
 from transgrasp.learning.rl import RLConfig, train_rl
 from transgrasp.learning.task import TASK_STEPS, make_task_env
 
@@ -141,35 +141,6 @@ def test_behaviour_cloning_fits_the_demos_and_acts_on_observations(demo_store, t
     resumed = train_bc(BCConfig(steps=400, batch=64, checkpoint_every=100,
                                 validation_share=0.0), [out], model)
     assert [p["step"] for p in resumed["history"]] == [100, 200, 300, 400]
-
-
-def test_dagger_runs_the_clones_arm_and_records_the_experts_actions_even_when_it_fails(
-        demo_store, tmp_path) -> None:
-    out, _, _ = demo_store
-    model = tmp_path / "clone.pt"
-    train_bc(BCConfig(steps=50, batch=64, checkpoint_every=50, validation_share=0.0), [out],
-             model)
-    clone = ClonedPolicy.load(model)
-    env = ExecutedPolicy(make_task_env(), clone)
-    observation, _ = env.reset(seed=EXPERT_SEEDS[1])
-    env.step(np.array([0, 0, 0, 0, 0, 0, 0.5], np.float32))
-    np.testing.assert_allclose(env.executed[:-1], np.clip(clone(observation)[:-1], -1, 1))
-    assert env.executed[-1] == 0.5
-    env.close()
-    store = tmp_path / "dagger"
-    config = DemoConfig(episodes=1, seed_start=EXPERT_SEEDS[1], policy=str(model))
-    record_demos(config, store)
-    dataset = load_demos(store, demo_dataset_id(config))
-    assert "DAgger" in dataset.storage.metadata["algorithm_name"]
-    episode = next(dataset.iterate_episodes())
-    first = {key: value[0] for key, value in episode.observations.items()}
-    assert not np.allclose(episode.actions[0][:-1], clone(first)[:-1])  # the expert's label
-    (features, actions), = lifted_episodes([store])  # kept, lifted or not
-    assert len(actions) == len(episode.actions)
-    with pytest.raises(DemoError, match="runs alone"):
-        DemoConfig(policy=str(model), noise=0.1)
-    with pytest.raises(DemoError, match="cloned model file"):
-        DemoConfig(policy=str(tmp_path / "none.pt"))
 
 
 def test_sac_trains_on_the_dense_reward_logs_its_terms_and_resumes(tmp_path) -> None:

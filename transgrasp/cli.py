@@ -294,8 +294,7 @@ def _demos(args: argparse.Namespace) -> int:
 
     config = DemoConfig(episodes=args.episodes, seed_start=args.seed_start,
                         control_mode=args.control_mode, obs_mode=args.obs_mode, band=args.band,
-                        width=args.width, height=args.height, noise=args.noise,
-                        policy=args.policy)
+                        width=args.width, height=args.height, noise=args.noise)
     with tqdm(total=config.episodes, desc="demos", unit="episode") as bar:
         summary = record_demos(config, args.out, bar.update, restart=args.restart)
     print(f"{summary['dataset_id']}: {summary['episodes']} episodes ({summary['lifted']} lifted, "
@@ -323,9 +322,6 @@ def _add_demos_command(commands) -> None:
     demos.add_argument("--noise", type=float, default=0.0, metavar="SIGMA",
                        help="DART: Gaussian noise (σ, action units) run on the arm's action "
                             "entries; the set records the expert's own actions (default 0)")
-    demos.add_argument("--policy", default="", metavar="MODEL",
-                       help="DAgger: a cloned model (transgrasp train bc) runs the arm; the "
-                            "set records the expert's actions on the states it reaches")
     demos.add_argument("--out", type=Path, default=Path("runs/demos"),
                        help="Minari's local store to write into (MINARI_DATASETS_PATH)")
     demos.add_argument("--restart", action="store_true",

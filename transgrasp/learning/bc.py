@@ -1,8 +1,8 @@
 """Behaviour cloning from the expert's Minari demonstrations (`transgrasp train bc`).
 
-The lifted episodes (all, from DAgger sets) of one or more sets `transgrasp demos` wrote,
-as (features, action) pairs (`policies.cloned.state_features`); an MLP fitted to them with
-mean-squared error (Adam, seeded, a progress bar, a checkpoint it resumes from, a validation split by
+The lifted episodes of one or more sets `transgrasp demos` wrote, as (features, action)
+pairs (`policies.cloned.state_features`); an MLP fitted to them with mean-squared error
+(Adam, seeded, a progress bar, a checkpoint it resumes from, a validation split by
 episode). The model file holds the weights, the feature normalisation and a card (data,
 steps, losses, command).
 """
@@ -41,9 +41,7 @@ class BCConfig:
 
 
 def lifted_episodes(stores: Sequence[Path]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(features (T, F), actions (T, A)) of every lifted episode in the Minari stores, and
-    of every episode of a DAgger set (there the expert labels the clone's states, also
-    where the clone failed)."""
+    """(features (T, F), actions (T, A)) of every lifted episode in the Minari stores."""
     import minari
 
     episodes = []
@@ -59,9 +57,8 @@ def lifted_episodes(stores: Sequence[Path]) -> list[tuple[np.ndarray, np.ndarray
                     raise DemoError(f"{dataset_id} in {store} holds "
                                     f"{dataset.spec.env_spec.kwargs.get('obs_mode')} observations; "
                                     f"the cloned MLP reads state observations")
-                dagger = "DAgger" in dataset.storage.metadata.get("algorithm_name", "")
                 for episode in dataset.iterate_episodes():
-                    if dagger or (episode.terminations[-1] and episode.rewards[-1] > 0):
+                    if episode.terminations[-1] and episode.rewards[-1] > 0:
                         features = batch_features(episode.observations)[:-1]
                         episodes.append((features, np.asarray(episode.actions, np.float32)))
     if not episodes:

@@ -10,9 +10,7 @@ seed, the seeds without a grasp) is rewritten: a rerun goes on from there. Scene
 
 `noise` > 0 injects seeded Gaussian noise into the arm's entries of each action before the
 env runs it, DART-style (Laskey et al. 2017): the set records the expert's own action for
-the states the noise leads to, so a clone learns to come back to the path. `policy` (a
-cloned model) runs the clone's arm entries instead, DAgger-style (Ross et al. 2011): the
-expert labels the states the clone itself reaches, failed episodes included.
+the states the noise leads to, so a clone learns to come back to the path.
 """
 
 from __future__ import annotations
@@ -44,9 +42,7 @@ class DemoError(ValueError):
 class DemoConfig:
     """`episodes` expert episodes from env seed `seed_start`, in `control_mode`, observed
     in `obs_mode` (rgbd at `width`×`height`), on the task's `band`; `noise`: σ of the
-    noise injected into the arm's action entries (in action units, of [-1, 1]; 0: none);
-    `policy`: a cloned model (`transgrasp train bc`) whose arm entries run in place of the
-    expert's (the gripper stays the expert's)."""
+    noise injected into the arm's action entries (in action units, of [-1, 1]; 0: none)."""
 
     episodes: int = 100
     seed_start: int = 250000
@@ -56,16 +52,8 @@ class DemoConfig:
     width: int = 160
     height: int = 120
     noise: float = 0.0
-    policy: str = ""
 
     def __post_init__(self) -> None:
-        if self.policy and not Path(self.policy).is_file():
-            raise DemoError(f"policy must be a cloned model file (transgrasp train bc), got "
-                            f"{self.policy!r}")
-        if self.policy and (self.noise or self.control_mode != "ee_delta" or
-                            self.obs_mode != "state"):
-            raise DemoError("a cloned policy runs alone (no noise), in ee_delta, on state "
-                            "observations")
         if not 0.0 <= self.noise < 1.0:
             raise DemoError(f"noise must be in [0, 1) (σ in action units), got {self.noise}")
         if self.noise and self.control_mode == "joint_pos":
@@ -140,29 +128,6 @@ class ExecutedNoise(gym.Wrapper):
         return self.env.step(self.executed)
 
 
-class ExecutedPolicy(gym.Wrapper):
-    """Runs `policy`'s arm entries on the last observation in place of each action's (the
-    gripper entry stays the action's); `executed` is the action the env last ran."""
-
-    def __init__(self, env: gym.Env, policy: Callable[[dict], np.ndarray]) -> None:
-        super().__init__(env)
-        self.policy = policy
-        self.executed: np.ndarray | None = None
-        self._observation: dict | None = None
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self._observation, info = self.env.reset(seed=seed, options=options)
-        return self._observation, info
-
-    def step(self, action):
-        executed = np.array(self.policy(self._observation), np.float32)
-        executed[-1] = np.asarray(action, np.float32)[-1]
-        space = self.action_space
-        self.executed = np.clip(executed, space.low, space.high)
-        self._observation, *rest = self.env.step(self.executed)
-        return (self._observation, *rest)
-
-
 def _settings_path(out: Path, config: DemoConfig) -> Path:
     return Path(out) / f"{demo_dataset_id(config).replace('/', '__')}.json"
 
@@ -203,10 +168,6 @@ def record_demos(config: DemoConfig, out: Path, progress: Callable[[int], object
                             control_mode=config.control_mode, width=config.width,
                             height=config.height)
         noisy = ExecutedNoise(env, config.noise) if config.noise else None
-        if config.policy:
-            from policies.cloned import ClonedPolicy
-
-            noisy = ExecutedPolicy(env, ClonedPolicy.load(Path(config.policy)))
         collector = DataCollector(noisy or env, record_infos=False, jpeg_encoding=False)
         expert = ScriptedExpert(config.control_mode)
         steps, seconds, pending = 0, 0.0, 0
@@ -257,9 +218,7 @@ def _flush(collector, dataset, dataset_id: str, config: DemoConfig):
             dataset_id=dataset_id, eval_env=collector.env.spec,
             algorithm_name=f"policies.ScriptedExpert({config.control_mode!r})" + (
                 f" with DART noise σ={config.noise} run, its own actions recorded"
-                if config.noise else "") + (
-                f" labelling DAgger states of {Path(config.policy).name}" if config.policy
-                else ""),
+                if config.noise else ""),
             author="TransGrasp",
             description=(f"Scripted-expert (an oracle: privileged object poses) episodes of "
                          f"TransGrasp/PR2GlassGrasp-v0, the learning task {config.band} "
