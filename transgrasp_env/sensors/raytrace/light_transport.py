@@ -60,6 +60,14 @@ def _pad(values: np.ndarray, size: int, fill: float = 0.0) -> np.ndarray:
     return out
 
 
+def _pad_columns(values: np.ndarray, size: int, fill: float = 0.0) -> np.ndarray:
+    """`values` (C, N) with columns of `fill` up to `size`: Dr.Jit's layout, one row a
+    component, so that no array is transposed on its way in or out."""
+    out = np.full((values.shape[0], size), fill, values.dtype)
+    out[:, :values.shape[1]] = values
+    return out
+
+
 def _evaluate(*values) -> None:
     """Runs the kernel that computes `values` at once (Dr.Jit is lazy: reading each alone
     would trace the rays again for each)."""
@@ -72,10 +80,11 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
                       rng: np.random.Generator, max_bounces: int) -> SurfaceHits:
     """Follows each ray through reflections and refractions (sampled by their Fresnel
     weights) to the first rough surface it meets; rays that leave the scene are dropped.
-    After each event only the rays still travelling are traced on."""
+    After each event only the rays still travelling are traced on. Points and directions
+    stay (3, N) inside, as Dr.Jit holds them."""
     lanes = np.arange(len(origins))
-    origin = np.ascontiguousarray(origins, np.float32)
-    direction = np.ascontiguousarray(directions, np.float32)
+    origin = np.ascontiguousarray(np.asarray(origins, np.float32).T)
+    direction = np.ascontiguousarray(np.asarray(directions, np.float32).T)
     throughput = np.ones(len(lanes), np.float32)
     length = np.zeros(len(lanes), np.float32)
     context = mi.BSDFContext()
@@ -83,7 +92,8 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
     for _ in range(max_bounces + 1):
         count, size = len(lanes), padded_size(len(lanes))
         # the padding rays start far off and point away from everything: they meet nothing
-        ray = mi.Ray3f(mi.Point3f(_pad(origin, size, 1e7).T), mi.Vector3f(_pad(direction, size, 1.0).T))
+        ray = mi.Ray3f(mi.Point3f(_pad_columns(origin, size, 1e7)),
+                       mi.Vector3f(_pad_columns(direction, size, 1.0)))
         si = scene.ray_intersect(ray)
         bsdf = si.bsdf(ray)
         flags = bsdf.flags()
@@ -96,27 +106,29 @@ def trace_to_surfaces(mi: ModuleType, scene, origins: np.ndarray, directions: np
         length = length + np.where(valid, _np(si.t)[:count], 0.0).astype(np.float32)
         ended = np.flatnonzero(valid & ~delta)
         if len(ended):
-            parts.append((lanes[ended], _np(si.p).T[ended], origin[ended], direction[ended],
-                          throughput[ended], length[ended], _np(si.sh_frame.n).T[ended],
-                          _np(albedo)[0][ended], _np(is_glossy)[ended]))
+            parts.append((lanes[ended], _np(si.p)[:, ended], origin[:, ended],
+                          direction[:, ended], throughput[ended], length[ended],
+                          _np(si.sh_frame.n)[:, ended], _np(albedo[0])[ended],
+                          _np(is_glossy)[ended]))
         going = np.flatnonzero(valid & delta)
         if len(going) == 0:
             break
-        samples = _pad(rng.random((3, count), dtype=np.float32).T, size).T
+        samples = _pad_columns(rng.random((3, count), dtype=np.float32), size)
         sample, weight = bsdf.sample(context, si, mi.Float(samples[0]),
                                      mi.Point2f(samples[1:]), mi.Bool(_pad(valid & delta, size)))
         onward = si.spawn_ray(si.to_world(sample.wo))
         _evaluate(onward, weight)
         lanes, length = lanes[going], length[going]
-        throughput = throughput[going] * _np(weight)[0][going]
-        origin = np.ascontiguousarray(_np(onward.o).T[going])
-        direction = np.ascontiguousarray(_np(onward.d).T[going])
+        throughput = throughput[going] * _np(weight[0])[going]
+        origin = _np(onward.o)[:, going]
+        direction = _np(onward.d)[:, going]
     if not parts:
         empty = np.zeros((0, 3), np.float32)
         return SurfaceHits(np.zeros(0, np.intp), empty, empty, empty, np.zeros(0, np.float32),
                            np.zeros(0, np.float32), empty, np.zeros(0, np.float32),
                            np.zeros(0, bool))
-    return SurfaceHits(*(np.concatenate(c) for c in zip(*parts)))
+    columns = [np.concatenate(c, axis=-1) for c in zip(*parts)]
+    return SurfaceHits(*(np.ascontiguousarray(c.T) if c.ndim == 2 else c for c in columns))
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ conductor. The robot and the table are Lambertian at their material colours.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from types import ModuleType
 
@@ -135,9 +136,15 @@ class MitsubaScene:
         self.meshes = geom_meshes(scene)
         entries: dict = {"type": "scene"}
         self._shapes = []
+        # one BSDF a material, shared by its geoms: Dr.Jit traces every BSDF instance into
+        # each call that dispatches on them, so 62 geoms with 12 materials trace 12, not 62
+        bsdfs: dict[str, object] = {}
         for mesh in self.meshes:
             props = mi.Properties()
-            props["bsdf"] = mi.load_dict(_bsdf(mesh, infrared))
+            material = json.dumps(_bsdf(mesh, infrared), sort_keys=True)
+            if material not in bsdfs:
+                bsdfs[material] = mi.load_dict(_bsdf(mesh, infrared))
+            props["bsdf"] = bsdfs[material]
             shape = mi.Mesh(f"geom{mesh.geom}", len(mesh.vertices), len(mesh.vertices) // 3, props,
                             has_vertex_normals=mesh.normals is not None)
             params = mi.traverse(shape)

@@ -33,33 +33,43 @@ def _window_stats(image: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarra
 
 
 def correlation_volume(ir: np.ndarray, reference: np.ndarray, low: int, high: int,
-                       window: int) -> tuple[np.ndarray, np.ndarray]:
+                       window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(D, H, W) ZNCC of each IR window with the reference window `d` px to its left, for
-    d = low…high (−1 where the reference window is off the image or blank), and the IR
-    windows' contrast (H, W)."""
+    d = low…high (−1 where the reference window is off the image or blank), the IR
+    windows' contrast (H, W), and each pixel's best slot (H, W: the first highest score,
+    found on the way, which is what `argmax` of the volume gives where the contrast is
+    above `_MIN_CONTRAST`)."""
     ir = ir.astype(np.float32)
     reference = reference.astype(np.float32)
     height, width = ir.shape
     ir_mean, ir_sigma = _window_stats(ir, window)
     ref_mean, ref_sigma = _window_stats(reference, window)
     volume = np.full((high - low + 1, height, width), -1.0, np.float32)
+    best = np.zeros((height, width), np.intp)
+    best_score = np.full((height, width), -np.inf, np.float32)
+    shifted, mean, sigma = (np.zeros_like(reference) for _ in range(3))
+    numerator, denominator = np.empty_like(reference), np.empty_like(reference)
+    higher = np.empty((height, width), bool)
     for slot, d in enumerate(range(low, high + 1)):
         # the IR pixel u against the reference pixel u − d
         first, last = max(0, d), min(width, width + d)
-        if last <= first:
-            continue
-        shifted = np.zeros_like(reference)
-        shifted[:, first:last] = reference[:, first - d:last - d]
-        product = cv2.boxFilter(ir * shifted, -1, (window, window),
-                                borderType=cv2.BORDER_CONSTANT)
-        mean = np.zeros_like(ref_mean)
-        sigma = np.zeros_like(ref_sigma)
-        mean[:, first:last] = ref_mean[:, first - d:last - d]
-        sigma[:, first:last] = ref_sigma[:, first - d:last - d]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            score = (product - ir_mean * mean) / (ir_sigma * sigma)
-        volume[slot] = np.where(sigma > _MIN_CONTRAST, score, -1.0)
-    return volume, ir_sigma
+        if last > first:
+            for buffer, source in ((shifted, reference), (mean, ref_mean), (sigma, ref_sigma)):
+                buffer[:, :first] = 0.0
+                buffer[:, last:] = 0.0
+                buffer[:, first:last] = source[:, first - d:last - d]
+            product = cv2.boxFilter(ir * shifted, -1, (window, window),
+                                    borderType=cv2.BORDER_CONSTANT)
+            np.multiply(ir_mean, mean, out=numerator)
+            np.subtract(product, numerator, out=numerator)
+            np.multiply(ir_sigma, sigma, out=denominator)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                np.divide(numerator, denominator, out=numerator)
+            np.copyto(volume[slot], numerator, where=sigma > _MIN_CONTRAST)
+        np.greater(volume[slot], best_score, out=higher)
+        best[higher] = slot
+        np.copyto(best_score, volume[slot], where=higher)
+    return volume, ir_sigma, best
 
 
 def _subpixel_peak(before: np.ndarray, score: np.ndarray, after: np.ndarray
@@ -83,16 +93,15 @@ def depth_from_ir(ir: np.ndarray, reference: np.ndarray, fx: float, baseline: fl
                   min_score: float, uniqueness: float) -> np.ndarray:
     """(H, W) float32 depth in m along the IR camera's axis, NaN where no match."""
     low, high = disparity_range(fx, baseline, reference_distance, near, far)
-    volume, contrast = correlation_volume(ir, reference, low, high, window)
-    best = np.argmax(volume, axis=0)
+    volume, contrast, best = correlation_volume(ir, reference, low, high, window)
     rows, cols = np.indices(best.shape)
     score = volume[best, rows, cols]
     # the second peak: the best score three or more disparities away from the best (the
-    # peak itself is about two disparities wide)
-    masked = volume.copy()
-    for offset in (-2, -1, 0, 1, 2):
-        masked[np.clip(best + offset, 0, len(volume) - 1), rows, cols] = -1.0
-    second = masked.max(axis=0)
+    # peak itself is about two disparities wide); the five around the best count as −1
+    second = np.full(best.shape, -1.0, np.float32)
+    for slot in range(len(volume)):
+        far_off = np.abs(best - slot) > 2
+        np.maximum(second, volume[slot], out=second, where=far_off)
     # a parabola through the best score and its neighbours: the sub-pixel disparity
     before = volume[np.clip(best - 1, 0, len(volume) - 1), rows, cols]
     after = volume[np.clip(best + 1, 0, len(volume) - 1), rows, cols]
