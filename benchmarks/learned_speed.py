@@ -23,7 +23,8 @@ import torch  # noqa: E402
 from perception.learned import shipped  # noqa: E402
 from perception.learned.weights import SHIPPED, SHIPPED_NAMES, load_model  # noqa: E402
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,  # noqa: E402
-                                                   run_method)
+                                                   run_method, segmenter_rgb_with_models,
+                                                   segmenter_rgbd_with_models)
 
 TARGET_MS = 100.0
 
@@ -40,6 +41,8 @@ def main() -> None:
     methods = {"thesis method + models (classic)": lambda f: run_method(
                    "thesis_models", f.rgb, f.depth, f.K),
                "learned, RGB": shipped.segmenter_rgb(), "learned, RGB-D": shipped.segmenter_rgbd(),
+               "learned, RGB + models": segmenter_rgb_with_models(),
+               "learned, RGB-D + models": segmenter_rgbd_with_models(),
                "learned depth completion": shipped.completer(), "LDA (thesis)": shipped.lda()}
     times = {name: [] for name in methods}
     for frame in frames:

@@ -163,6 +163,21 @@ def test_the_shipped_methods_find_the_glass_of_a_rendered_scene_and_its_depth() 
     assert errors["learned"]["glass"]["rmse"] < 0.5 * errors["inpaint"]["glass"]["rmse"]
 
 
+def test_the_known_glass_models_split_the_learned_instances_that_merge_touching_glass() -> None:
+    seed = 16024  # a tuning scene where the RGB-D segmenter merges five glasses into three
+    config = detection_eval.DetectionEvalConfig(methods=("learned_rgbd", "learned_rgbd_models"))
+    counts = detection_eval.evaluate_scene(seed, config)["methods"]
+    plain, explained = counts["learned_rgbd"], counts["learned_rgbd_models"]
+    assert plain["candidates"] < plain["glass_in_view"] == 5
+    assert explained["glass_retrieved"] == explained["correct"] == 5
+    frame, _ = detection_eval.eval_frame(seed, config)
+    detection = detection_eval.detector_named("learned_rgbd_models")(frame.rgb, frame.depth,
+                                                                      frame.K)
+    assert all(c.placement is not None and c.scores["model_fit"] >= 0.5
+               for c in detection.candidates)
+    assert all("no glass model fits" in why for _, why in detection.rejected)
+
+
 def test_the_policy_plans_a_grasp_from_the_learned_detector() -> None:
     import gymnasium as gym
 

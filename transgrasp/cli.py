@@ -419,7 +419,8 @@ def _add_frame_commands(commands) -> None:
                         help="16-bit depth PNG in millimetres, 0 = no reading")
     detect.add_argument("--intrinsics", type=Path, required=True, help='JSON with "K" (3x3)')
     detect.add_argument("--method", default="thesis",
-                        choices=["thesis", "lysenkov", "learned_rgb", "learned_rgbd", "lda"],
+                        choices=["thesis", "lysenkov", "learned_rgb", "learned_rgbd",
+                                 "learned_rgb_models", "learned_rgbd_models", "lda"],
                         help="the thesis method (RGB-D), Lysenkov's baseline, or a learned one "
                              "(pip install 'transgrasp[learn]'; docs/learning.md)")
     detect.add_argument("--sensor", default="fast", choices=["fast", "raytraced"],
@@ -451,7 +452,8 @@ def _add_frame_commands(commands) -> None:
                            "true poses; or your policies.GraspPolicy as FILE.py:factory")
     demo.add_argument("--detector", default="", metavar="NAME|FILE.py:factory",
                       help="the perception policy finds glass with this in place of the thesis "
-                           "method: learned_rgb, learned_rgbd, lda (docs/learning.md), or yours")
+                           "method: learned_rgb, learned_rgbd, learned_rgb_models, "
+                           "learned_rgbd_models, lda (docs/learning.md), or yours")
     _add_sensor_argument(demo)
     demo.add_argument("--width", type=int, default=640, help="video width (px)")
     demo.add_argument("--height", type=int, default=480, help="video height (px)")
@@ -511,7 +513,8 @@ def _add_eval_commands(commands) -> None:
                             "DepthCompleter)")
     grasp.add_argument("--detector", default="", metavar="NAME|FILE.py:factory",
                        help="the perception policy finds glass with this in place of the "
-                            "thesis method (learned_rgb, learned_rgbd, lda, or your Detector)")
+                            "thesis method (learned_rgb, learned_rgbd, learned_rgb_models, "
+                            "learned_rgbd_models, lda, or your Detector)")
     grasp.add_argument("--policy", default="", metavar="FILE.py:factory",
                        help="your policies.GraspPolicy in place of the perception policy "
                             "(its factory is called with target=, arm=, base_motion=)")

@@ -32,7 +32,7 @@ from perception.detection.config import DetectionConfig
 from perception.detection.grabcut import grabcut_region
 from perception.detection.highlights import highlight_mask
 from perception.detection.hole_split import split_holes
-from perception.detection.model_fit import Placement, explain_silhouette
+from perception.detection.model_fit import ModelFit, Placement, explain_silhouette
 from perception.detection.table_plane import TablePlane, fit_table_plane
 from perception.detection.transparency import (_bounds, boundary_window, darkening,
                                                holds_highlight, local_highlight, ring_window,
@@ -268,20 +268,29 @@ def _explained_by_models(accepted: list[Candidate], unseen: list[Candidate],
     rejected = [(c, why) for c, why in rejected if not any(c is j for j in joined)]
     explained: list[Candidate] = []
     for candidate, fit in zip(accepted, fits):
-        scores = dict(candidate.scores, model_fit=fit.iou)
         needed = (config.unlit_min_fit if candidate.scores.get("unlit")
                   else config.overlap_min_fit)
-        if fit.iou < needed:
-            rejected.append((make_candidate(candidate.mask, scores),
-                             f"no glass model fits (IoU {fit.iou:.2f})"))
-        elif len(fit.pieces) == 1:
-            explained.append(make_candidate(candidate.mask, scores,
-                                            fit.placements[0] if fit.placements else None))
-        else:
-            pieces = dict(scores, overlap_pieces=float(len(fit.pieces)))
-            explained += [make_candidate(piece, pieces, placement)
-                          for piece, placement in zip(fit.pieces, fit.placements)]
+        pieces, why = split_by_fit(candidate, fit, needed)
+        explained += pieces
+        rejected += [why] if why else []
     return explained, rejected
+
+
+def split_by_fit(candidate: Candidate, fit: ModelFit, needed: float
+                 ) -> tuple[list[Candidate], tuple[Candidate, str] | None]:
+    """A silhouette after the known objects' fit: its pieces, one an object (or itself
+    whole), each with its placement; or none and the silhouette rejected, with the reason,
+    where the fit's IoU is under `needed`."""
+    scores = dict(candidate.scores, model_fit=fit.iou)
+    if fit.iou < needed:
+        return [], (make_candidate(candidate.mask, scores),
+                    f"no glass model fits (IoU {fit.iou:.2f})")
+    if len(fit.pieces) == 1:
+        return [make_candidate(candidate.mask, scores,
+                               fit.placements[0] if fit.placements else None)], None
+    pieces = dict(scores, overlap_pieces=float(len(fit.pieces)))
+    return [make_candidate(piece, pieces, placement)
+            for piece, placement in zip(fit.pieces, fit.placements)], None
 
 
 def joined_parts(candidates: list[Candidate], fits: list, plane: TablePlane, K: np.ndarray,

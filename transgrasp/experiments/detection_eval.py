@@ -61,6 +61,10 @@ EVAL_METHODS = {
 LEARNED_DETECTORS = {  # trained here (`transgrasp train`), shipped with the package
     "learned_rgb": ("learned, RGB (U-Net, ours)", "perception.learned.shipped:segmenter_rgb"),
     "learned_rgbd": ("learned, RGB-D (U-Net, ours)", "perception.learned.shipped:segmenter_rgbd"),
+    "learned_rgb_models": ("learned, RGB + known glass objects (ours)",
+                           "transgrasp.experiments.detection_eval:segmenter_rgb_with_models"),
+    "learned_rgbd_models": ("learned, RGB-D + known glass objects (ours)",
+                            "transgrasp.experiments.detection_eval:segmenter_rgbd_with_models"),
     "lda": ("thesis LDA method (dense SIFT, LDA; RGB)", "perception.learned.shipped:lda"),
 }
 
@@ -68,6 +72,20 @@ LEARNED_DETECTORS = {  # trained here (`transgrasp train`), shipped with the pac
 def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]:
     """Models of the glass objects a scene may hold."""
     return glass_pose_models(names)
+
+
+def segmenter_rgb_with_models():
+    """The shipped RGB segmenter, its instances explained by the thesis's five glass models."""
+    from perception.learned.segmenter import LearnedSegmenter
+
+    return LearnedSegmenter("segmenter_rgb", models=glass_models())
+
+
+def segmenter_rgbd_with_models():
+    """The shipped RGB-D segmenter, its instances explained by the thesis's five glass models."""
+    from perception.learned.segmenter import LearnedSegmenter
+
+    return LearnedSegmenter("segmenter_rgbd", models=glass_models())
 
 
 def method_label(method: str) -> str:
