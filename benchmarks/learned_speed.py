@@ -22,6 +22,7 @@ import torch  # noqa: E402
 
 from perception.learned import shipped  # noqa: E402
 from perception.learned.weights import SHIPPED, SHIPPED_NAMES, load_model  # noqa: E402
+from transgrasp.experiments.depth_eval import completer_with_models  # noqa: E402
 from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,  # noqa: E402
                                                    run_method, segmenter_rgb_with_models,
                                                    segmenter_rgbd_with_models)
@@ -43,7 +44,9 @@ def main() -> None:
                "learned, RGB": shipped.segmenter_rgb(), "learned, RGB-D": shipped.segmenter_rgbd(),
                "learned, RGB + models": segmenter_rgb_with_models(),
                "learned, RGB-D + models": segmenter_rgbd_with_models(),
-               "learned depth completion": shipped.completer(), "LDA (thesis)": shipped.lda()}
+               "learned depth completion": shipped.completer(),
+               "learned depth completion + models": completer_with_models(),
+               "LDA (thesis)": shipped.lda()}
     times = {name: [] for name in methods}
     for frame in frames:
         fastest = {name: np.inf for name in methods}

@@ -159,8 +159,11 @@ def test_the_shipped_methods_find_the_glass_of_a_rendered_scene_and_its_depth() 
         assert counts[method]["glass_retrieved"] >= 0.6 * counts[method]["glass_in_view"] > 0
         assert counts[method]["correct"] >= 0.6 * counts[method]["candidates"]
     errors = depth_eval.evaluate_scene(seed, depth_eval.DepthEvalConfig(
-        methods=("inpaint", "learned")))["methods"]
+        methods=("inpaint", "learned", "learned_models")))["methods"]
     assert errors["learned"]["glass"]["rmse"] < 0.5 * errors["inpaint"]["glass"]["rmse"]
+    # the recognised glass drawn from its model: closer than the U-Net's guess
+    drawn, guessed = errors["learned_models"]["glass"], errors["learned"]["glass"]
+    assert drawn["mae"] < 0.7 * guessed["mae"] and drawn["delta_1.05"] > guessed["delta_1.05"] + 0.05
 
 
 def test_the_known_glass_models_split_the_learned_instances_that_merge_touching_glass() -> None:

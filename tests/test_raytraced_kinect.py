@@ -244,14 +244,14 @@ def test_a_pooled_scene_switch_gives_the_frame_a_fresh_sensor_gives():
 
 
 def test_the_matchers_running_best_is_the_volumes_argmax():
-    from transgrasp_env.sensors.raytrace.stereo_matching import _MIN_CONTRAST, correlation_volume
+    from transgrasp_env.sensors.raytrace.stereo_matching import MIN_CONTRAST, correlation_volume
 
     rng = np.random.default_rng(4)
     reference = (rng.random((40, 64)) < 0.12).astype(np.float32) * 240.0
     ir = np.roll(reference, 5, axis=1) * 0.6 + rng.normal(0.0, 3.0, reference.shape)
     ir[:, :12] = 0.0  # a dark patch: no contrast there
     volume, contrast, best = correlation_volume(np.clip(ir, 0, 255), reference, -8, 12, 9)
-    lit = contrast > _MIN_CONTRAST
+    lit = contrast > MIN_CONTRAST
     assert lit.mean() > 0.5 and not lit.all()
     assert np.array_equal(best[lit], np.argmax(volume, axis=0)[lit])
     assert np.median(best[lit]) == 5 + 8  # the shift, found as its slot

@@ -29,8 +29,12 @@ from transgrasp.experiments.workers import Workers
 from transgrasp.plugins import in_scene, is_plugin, load_method
 from transgrasp_env.errors import SceneError
 
-LEARNED_COMPLETERS = {"learned": "perception.learned.shipped:completer"}  # pip install
-# 'transgrasp[learn]': the U-Net trained here (`transgrasp train completer`), shipped
+LEARNED_COMPLETERS = {  # pip install 'transgrasp[learn]': trained here, shipped
+    "learned": "perception.learned.shipped:completer",  # the U-Net (`transgrasp train completer`)
+    # the glass the learned RGB-D detector finds and the five thesis models explain, drawn
+    # from its model at its estimated pose; the U-Net's completion elsewhere
+    "learned_models": "transgrasp.experiments.depth_eval:completer_with_models",
+}
 REGIONS = ("glass", "all")  # the pixels scored: inside the glass objects, or every valid one
 METRICS = ("rmse", "rel", "mae", *(f"delta_{k:.2f}" for k in THRESHOLDS), "coverage")
 
@@ -55,6 +59,16 @@ class DepthEvalConfig(RunConfig):
         methods = ("" if self.methods == tuple(COMPLETERS)
                    else "_" + "_".join(map(method_stem, self.methods)))
         return f"depth{self.stem_suffix}{methods}"
+
+
+def completer_with_models():
+    """`perception.depth_from_models.ModelDepthCompleter` with the learned RGB-D detector,
+    the thesis's five glass models and the learned completer."""
+    from perception.depth_from_models import ModelDepthCompleter
+    from perception.learned.shipped import completer
+    from transgrasp.experiments.detection_eval import glass_models, segmenter_rgbd_with_models
+
+    return ModelDepthCompleter(segmenter_rgbd_with_models(), glass_models(), completer())
 
 
 def completer_named(method: str):

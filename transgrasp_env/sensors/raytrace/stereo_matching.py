@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 DISPARITY_STEP = 1.0 / 8.0  # px, the Kinect v1's sub-pixel step
-_MIN_CONTRAST = 4.0  # grey levels: a window whose σ is below this holds no dots
+MIN_CONTRAST = 4.0  # grey levels: a window whose σ is below this holds no dots
 
 
 def disparity_range(fx: float, baseline: float, reference: float, near: float, far: float
@@ -38,7 +38,7 @@ def correlation_volume(ir: np.ndarray, reference: np.ndarray, low: int, high: in
     d = low…high (−1 where the reference window is off the image or blank), the IR
     windows' contrast (H, W), and each pixel's best slot (H, W: the first highest score,
     found on the way, which is what `argmax` of the volume gives where the contrast is
-    above `_MIN_CONTRAST`)."""
+    above `MIN_CONTRAST`)."""
     ir = ir.astype(np.float32)
     reference = reference.astype(np.float32)
     height, width = ir.shape
@@ -65,7 +65,7 @@ def correlation_volume(ir: np.ndarray, reference: np.ndarray, low: int, high: in
             np.multiply(ir_sigma, sigma, out=denominator)
             with np.errstate(divide="ignore", invalid="ignore"):
                 np.divide(numerator, denominator, out=numerator)
-            np.copyto(volume[slot], numerator, where=sigma > _MIN_CONTRAST)
+            np.copyto(volume[slot], numerator, where=sigma > MIN_CONTRAST)
         np.greater(volume[slot], best_score, out=higher)
         best[higher] = slot
         np.copyto(best_score, volume[slot], where=higher)
@@ -108,7 +108,7 @@ def depth_from_ir(ir: np.ndarray, reference: np.ndarray, fx: float, baseline: fl
     offset, peak = _subpixel_peak(before, score, after)
     disparity = low + best + offset
     disparity = np.round(disparity / DISPARITY_STEP) * DISPARITY_STEP
-    valid = ((peak >= min_score) & (second < uniqueness * peak) & (contrast > _MIN_CONTRAST)
+    valid = ((peak >= min_score) & (second < uniqueness * peak) & (contrast > MIN_CONTRAST)
              & (best > 0) & (best < len(volume) - 1))
     with np.errstate(divide="ignore"):
         depth = fx * baseline / (disparity + fx * baseline / reference_distance)
