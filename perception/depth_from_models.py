@@ -51,24 +51,51 @@ def model_depth(model: PoseModel, camera_from_object: np.ndarray, K: np.ndarray,
     centre = rotation @ [0.0, 0.0, top / 2] + origin
     reach = float(np.hypot(widest, top / 2))
     steps = np.arange(np.linalg.norm(centre) - reach, np.linalg.norm(centre) + reach, MARCH_STEP)
-    # rays and steps in the object's frame: p(t) = start + t · direction
+    # rays and steps in the object's frame: p(t) = start + t · direction; only the rays
+    # that meet the bounding cylinder are marched, each until it meets the glass
     start = -rotation.T @ origin
     direction = rotation.T @ rays  # (3, P)
     first = np.full(rays.shape[1], np.nan)
+    pending = np.flatnonzero(_meets_cylinder(start, direction, widest, top))
     for chunk in np.array_split(np.arange(len(steps)), max(1, len(steps) // 32)):
+        if len(pending) == 0:
+            break
         t = steps[chunk][:, None]  # (S, 1)
-        x = start[0] + t * direction[0]
-        y = start[1] + t * direction[1]
-        z = start[2] + t * direction[2]
+        x = start[0] + t * direction[0, pending]
+        y = start[1] + t * direction[1, pending]
+        z = start[2] + t * direction[2, pending]
         r, outer = np.hypot(x, y), np.interp(z, heights, radius)
         inside = (z >= 0) & (z <= top) & (r <= outer) & ((z <= floor) | (r >= outer - WALL))
-        hit = inside.any(axis=0) & np.isnan(first)
-        first[hit] = steps[chunk][np.argmax(inside[:, hit], axis=0)]
-        if not np.isnan(first).any():
-            break
+        hit = inside.any(axis=0)
+        first[pending[hit]] = steps[chunk][np.argmax(inside[:, hit], axis=0)]
+        pending = pending[~hit]
     depth = first * rays[2]
     out[v0:v1, u0:u1] = depth.reshape(cols.shape)
     return out
+
+
+def _meets_cylinder(start: np.ndarray, direction: np.ndarray, radius: float, top: float
+                    ) -> np.ndarray:
+    """(P,) bool: whether each ray start + t·direction (t > 0) may pass within `radius` of
+    the z axis between z = 0 and `top` (the model's bounding cylinder, 0.1 mm larger: a
+    filter that keeps every ray the march could find inside)."""
+    radius, bottom, top = radius + 1e-4, -1e-4, top + 1e-4
+    a = direction[0] ** 2 + direction[1] ** 2
+    b = 2 * (start[0] * direction[0] + start[1] * direction[1])
+    c = start[0] ** 2 + start[1] ** 2 - radius ** 2
+    disc = b * b - 4 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    level = np.abs(direction[2]) < 1e-12  # parallel to the base: inside its height or never
+    dz = np.where(level, 1.0, direction[2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        near, far = (-b - root) / (2 * a), (-b + root) / (2 * a)
+        low, high = (bottom - start[2]) / dz, (top - start[2]) / dz
+    low, high = np.minimum(low, high), np.maximum(low, high)
+    within = bottom <= start[2] <= top
+    low = np.where(level, -np.inf if within else np.inf, low)
+    high = np.where(level, np.inf if within else -np.inf, high)
+    return (disc >= 0) & (a > 0) & (np.maximum(near, low) <= np.minimum(far, high)) & (
+        np.minimum(far, high) > 0)
 
 
 def _floor(radius: np.ndarray, heights: np.ndarray) -> float:
