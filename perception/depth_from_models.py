@@ -13,7 +13,7 @@ from scipy import ndimage
 
 from perception.detection import Detection
 from perception.pose import estimate_poses
-from perception.pose_model import PoseModel
+from perception.pose_model import PoseModel, checked_models
 
 MARCH_STEP = 0.001  # m along each pixel's ray
 WALL = 0.002  # m: a glass's wall; inside it the glass is hollow and open at the top
@@ -114,7 +114,8 @@ class ModelDepthCompleter:
 
     def __init__(self, detector: Callable[..., Detection], models: Sequence[PoseModel],
                  fallback: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]) -> None:
-        self.detector, self.models, self.fallback = detector, tuple(models), fallback
+        self.detector, self.fallback = detector, fallback
+        self.models = checked_models(models, at_least_one=True)
 
     def __call__(self, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
         depth = np.asarray(depth, np.float32)

@@ -215,3 +215,17 @@ def silhouette(model: PoseModel, camera_from_object: np.ndarray, K: np.ndarray,
     out = np.zeros((high[1] - low[1] + 1, high[0] - low[0] + 1), np.uint8)
     draw_polygons(out, polygons, (int(low[0]), int(low[1])))
     return out.astype(bool), (int(low[1]), int(low[0]))
+
+
+def checked_models(models, at_least_one: bool = False) -> tuple[PoseModel, ...]:
+    """`models` as a tuple, each a `PoseModel` with its own name (TypeError / ValueError
+    naming what is wrong); `at_least_one`: an empty set is an error too."""
+    models = tuple(models)
+    if at_least_one and not models:
+        raise ValueError("models must name at least one PoseModel")
+    for model in models:
+        if not isinstance(model, PoseModel):
+            raise TypeError(f"models must be PoseModel instances, got {type(model).__name__}")
+    if len({m.name for m in models}) != len(models):
+        raise ValueError(f"model names must be unique, got {[m.name for m in models]}")
+    return models

@@ -76,3 +76,17 @@ def test_the_completer_draws_the_recognised_cup_and_keeps_what_stands_in_front(m
     assert np.all(out[40:44, 70:90][np.isfinite(truth[40:44, 70:90])] == np.float32(0.4))
     assert np.all(out[outline] < 1.0)  # outline holes take the cup's depth, not the fallback's
     assert np.all(out[~on_cup & ~outline] == depth[~on_cup & ~outline])
+
+
+def test_the_completer_and_the_learned_detector_name_bad_models() -> None:
+    import pytest
+
+    from perception.learned import LearnedSegmenter
+
+    fallback = lambda rgb, d, k: d  # noqa: E731
+    with pytest.raises(ValueError, match="at least one PoseModel"):
+        ModelDepthCompleter(lambda rgb, d, k: Detection((), (), {}), [], fallback)
+    with pytest.raises(ValueError, match="unique"):
+        ModelDepthCompleter(lambda rgb, d, k: Detection((), (), {}), [CUP, CUP], fallback)
+    with pytest.raises(TypeError, match="PoseModel instances, got str"):
+        LearnedSegmenter("segmenter_rgbd", models=["beaker_250ml"])

@@ -38,7 +38,7 @@ from perception.detection.transparency import (_bounds, boundary_window, darkeni
                                                holds_highlight, local_highlight, ring_window,
                                                see_through_fraction,
                                                transparency_scores)
-from perception.pose_model import PoseModel
+from perception.pose_model import PoseModel, checked_models
 from perception.frame_check import check_rgbd
 
 METHODS = ("thesis", "lysenkov")
@@ -449,10 +449,7 @@ def detect(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, method: str = "the
         raise TypeError(f"config must be a DetectionConfig, got {type(config).__name__}")
     check_rgbd(rgb, depth, K)
     config = config or DetectionConfig()
-    models = tuple(models)
-    for model in models:
-        if not isinstance(model, PoseModel):
-            raise TypeError(f"models must be PoseModel instances, got {type(model).__name__}")
+    models = checked_models(models)
     K = np.asarray(K, dtype=np.float64)
     start = time.perf_counter()
     timings: dict[str, float] = {}

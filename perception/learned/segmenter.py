@@ -22,7 +22,7 @@ from perception.detection.table_plane import TablePlane
 from perception.learned.frames import channels, downsampled
 from perception.learned.instances import instance_labels
 from perception.learned.weights import load_model
-from perception.pose_model import PoseModel
+from perception.pose_model import PoseModel, checked_models
 
 
 # (glass threshold, contact threshold, smallest object in px at 640×480) per shipped model,
@@ -54,7 +54,7 @@ class LearnedSegmenter:
         self.threshold, self.contact_threshold = threshold, contact_threshold
         self.min_area = tuned[2] if min_area is None else min_area
         self.table_config = DetectionConfig()
-        self.models = tuple(models)
+        self.models = checked_models(models)
 
     def probabilities(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Glass and glass-contact probabilities at the network's 320×240."""

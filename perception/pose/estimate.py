@@ -12,7 +12,7 @@ from perception.detection import Detection, DetectionConfig, detect, fit_table_p
 from perception.pose.config import PoseConfig
 from perception.pose.thesis import estimate_thesis
 from perception.pose.upright import estimate_upright, unseen
-from perception.pose_model import PoseModel
+from perception.pose_model import PoseModel, checked_models
 from perception.frame_check import check_rgbd
 
 METHODS = ("ours", "thesis")
@@ -65,14 +65,7 @@ def estimate_poses(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if config is not None and not isinstance(config, PoseConfig):
         raise TypeError(f"config must be a PoseConfig, got {type(config).__name__}")
-    models = tuple(models)
-    if not models:
-        raise ValueError("models must name at least one PoseModel")
-    for model in models:
-        if not isinstance(model, PoseModel):
-            raise TypeError(f"models must be PoseModel instances, got {type(model).__name__}")
-    if len({m.name for m in models}) != len(models):
-        raise ValueError(f"model names must be unique, got {[m.name for m in models]}")
+    models = checked_models(models, at_least_one=True)
     check_rgbd(rgb, depth, K)
     K = np.asarray(K, dtype=np.float64)
     config = config or PoseConfig()
