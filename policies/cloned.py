@@ -2,12 +2,13 @@
 
 `state_features` is what the network sees: the tool frame, the gripper, the torso and
 arm joints, and every object's position relative to the tool (the target's first) — no
-`info`. `ClonedPolicy` loads a model `transgrasp train bc` wrote (PyTorch, the `learn`
-extra, imported here only) and acts on observations alone.
+`info`. `ClonedPolicy` loads one or more models `transgrasp train bc` wrote (PyTorch, the
+`learn` extra, imported here only; several act as their mean) and acts on observations alone.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -36,27 +37,37 @@ def batch_features(observations: dict) -> np.ndarray:
 
 
 class ClonedPolicy:
-    """Maps a `state` observation to an action with a cloned MLP (`load` a `.pt` file)."""
+    """Maps a `state` observation to an action with a cloned MLP, or to the mean action of
+    several (an ensemble of clones trained with different seeds: `load` several `.pt`
+    files). Each member is (network, feature mean, feature scale)."""
 
-    def __init__(self, network, mean: np.ndarray, scale: np.ndarray) -> None:
-        self.network, self.mean, self.scale = network.eval(), mean, scale
+    def __init__(self, members: Sequence[tuple[object, np.ndarray, np.ndarray]]) -> None:
+        if not members:
+            raise ValueError("a cloned policy needs at least one network")
+        self.members = [(network.eval(), mean, scale) for network, mean, scale in members]
 
     @classmethod
-    def load(cls, path: Path) -> ClonedPolicy:
+    def load(cls, *paths: Path) -> ClonedPolicy:
         import torch
 
         from policies.cloned_network import ClonedMLP
 
-        state = torch.load(Path(path), map_location="cpu", weights_only=False)
-        network = ClonedMLP(state["inputs"], state["actions"], state["hidden"])
-        network.load_state_dict(state["weights"])
-        return cls(network, np.asarray(state["mean"], np.float32),
-                   np.asarray(state["scale"], np.float32))
+        members = []
+        for path in paths:
+            state = torch.load(Path(path), map_location="cpu", weights_only=False)
+            network = ClonedMLP(state["inputs"], state["actions"], state["hidden"])
+            network.load_state_dict(state["weights"])
+            members.append((network, np.asarray(state["mean"], np.float32),
+                            np.asarray(state["scale"], np.float32)))
+        return cls(members)
 
     def __call__(self, observation: dict, info: dict | None = None) -> np.ndarray:
         import torch
 
-        features = (state_features(observation) - self.mean) / self.scale
+        features = state_features(observation)
+        actions = []
         with torch.no_grad():
-            action = self.network(torch.from_numpy(features[None]))[0].numpy()
-        return action.astype(np.float32)
+            for network, mean, scale in self.members:
+                x = torch.from_numpy(((features - mean) / scale)[None])
+                actions.append(network(x)[0].numpy())
+        return np.mean(actions, axis=0).astype(np.float32)

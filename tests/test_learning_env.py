@@ -10,6 +10,7 @@ import pytest
 
 from policies import ScriptedExpert
 from policies.cloned import ClonedPolicy, state_features
+from transgrasp.experiments.policy_eval import PolicyEvalConfig
 from policies.scripted_expert import Phase
 from transgrasp.learning.bc import BCConfig, train_bc
 from transgrasp.learning.demos import (DemoConfig, DemoError, ExecutedNoise, demo_dataset_id,
@@ -138,6 +139,15 @@ def test_behaviour_cloning_fits_the_demos_and_acts_on_observations(demo_store, t
     assert action.shape == (7,) and np.all(np.abs(action) <= 1.0)
     assert state_features(observation).shape == (41 + 3 * len(observation["object_poses"]),)
     env.close()
+    other = tmp_path / "bc_seed1.pt"
+    train_bc(BCConfig(steps=300, batch=64, checkpoint_every=100, validation_share=0.0, seed=1),
+             [out], other)
+    second = ClonedPolicy.load(other)(observation)
+    assert not np.allclose(action, second)  # another seed, another clone
+    assert np.allclose(ClonedPolicy.load(model, other)(observation), (action + second) / 2,
+                       atol=1e-6)  # an ensemble acts as the mean of its clones
+    with pytest.raises(ValueError, match="not found"):
+        PolicyEvalConfig(models=(str(model), str(tmp_path / "missing.pt")))
     resumed = train_bc(BCConfig(steps=400, batch=64, checkpoint_every=100,
                                 validation_share=0.0), [out], model)
     assert [p["step"] for p in resumed["history"]] == [100, 200, 300, 400]

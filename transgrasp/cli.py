@@ -247,7 +247,7 @@ def _eval_policy(args: argparse.Namespace) -> int:
     from transgrasp.experiments.policy_eval import (PolicyEvalConfig, markdown_table,
                                                     run_policy_eval)
 
-    config = PolicyEvalConfig(model=str(args.model), scenes=args.scenes,
+    config = PolicyEvalConfig(models=tuple(map(str, args.model)), scenes=args.scenes,
                               seed_start=args.seed_start, band=args.band)
     _run_experiment("policy", config, run_policy_eval, markdown_table, args)
     return 0
@@ -532,7 +532,8 @@ def _add_eval_commands(commands) -> None:
                           "results JSON (default runs/eval/expert_<mode>_<band>_seeds_<S>.json)")
     policy = experiments.add_parser(
         "policy", help="a behaviour-cloned policy (transgrasp train bc) on the learning task")
-    policy.add_argument("--model", type=Path, required=True, help="the cloned policy (.pt)")
+    policy.add_argument("--model", type=Path, nargs="+", required=True,
+                        help="the cloned policy (.pt), or several: an ensemble, their mean action")
     policy.add_argument("--scenes", type=int, default=100)
     policy.add_argument("--seed-start", type=int, default=270000)
     policy.add_argument("--band", default="near_middle", choices=["near_middle", "near"])

@@ -24,28 +24,33 @@ _LOADED: dict = {}  # this process's (model, env) per config
 
 @dataclass(frozen=True)
 class PolicyEvalConfig(RunConfig):
-    """`scenes` task seeds from `seed_start` under the cloned `model` (a .pt file)."""
+    """`scenes` task seeds from `seed_start` under the cloned `models` (.pt files; several
+    act as their mean action)."""
 
-    model: str = ""
+    models: tuple[str, ...] = ()
     scenes: int = 100
     band: str = "near_middle"
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not self.model or not Path(self.model).is_file():
-            raise ValueError(f"model must be a cloned policy file (transgrasp train bc), got "
-                             f"{self.model!r}")
+        object.__setattr__(self, "models", tuple(str(m) for m in self.models))
+        missing = [m for m in self.models if not Path(m).is_file()]
+        if not self.models or missing:
+            raise ValueError(f"models must be cloned policy files (transgrasp train bc), got "
+                             f"{list(self.models)!r}" + (f"; not found: {missing}" if missing else ""))
         if self.band not in TASK_BANDS:
             raise ValueError(f"band must be one of {tuple(TASK_BANDS)}, got {self.band!r}")
 
     @property
     def default_stem(self) -> str:
-        return f"policy_{Path(self.model).stem}_{self.band}_seeds_{self.seed_start}"
+        stem = "+".join(Path(m).stem for m in self.models)
+        return f"policy_{stem}_{self.band}_seeds_{self.seed_start}"
 
 
 def evaluate_scene(seed: int, config: PolicyEvalConfig) -> dict:
     if config not in _LOADED:
-        _LOADED[config] = (ClonedPolicy.load(Path(config.model)), make_task_env(config.band))
+        _LOADED[config] = (ClonedPolicy.load(*map(Path, config.models)),
+                           make_task_env(config.band))
     policy, env = _LOADED[config]
     observation, info = env.reset(seed=seed)
     steps, peak_lift = 0, 0.0
@@ -65,7 +70,7 @@ def is_whole(record: dict, config: PolicyEvalConfig) -> bool:
 
 
 def summarise(records: list[dict], config: PolicyEvalConfig) -> dict:
-    return {"experiment": "a cloned policy on the learning task", "model": config.model,
+    return {"experiment": "a cloned policy on the learning task", "models": list(config.models),
             "band": config.band, "scenes": len(records),
             "successes": sum(r["success"] for r in records),
             "success_rate": float(np.mean([r["success"] for r in records])),
@@ -77,7 +82,8 @@ def summarise(records: list[dict], config: PolicyEvalConfig) -> dict:
 
 def markdown_table(summary: dict) -> str:
     return "\n".join([
-        f"Cloned policy {Path(summary['model']).name} on the task ({summary['band']}), seeds "
+        f"Cloned policy {' + '.join(Path(m).name for m in summary['models'])} on the task "
+        f"({summary['band']}), seeds "
         f"{summary['seeds'][0]}–{summary['seeds'][1]}:", "",
         "| scenes | lifted (success) | success rate | lifted > 2 cm at some point | broken |",
         "| ---: | ---: | ---: | ---: | ---: |",
