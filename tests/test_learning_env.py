@@ -65,6 +65,8 @@ def test_demos_are_a_minari_set_whose_episodes_replay_to_the_same_observations(d
                                                                                ) -> None:
     out, config, summary = demo_store
     assert summary["episodes"] == 2 and summary["lifted"] == 2
+    # the second run stepped one episode; planning and resets make recording slower than stepping
+    assert 0 < summary["env_steps_per_s_with_planning"] < summary["env_steps_per_s_this_run"]
     assert episode_seeds(out, config) == [EXPERT_SEEDS[0], EXPERT_SEEDS[0] + 1]
     dataset = load_demos(out, demo_dataset_id(config))
     assert dataset.spec.env_spec.kwargs["control_mode"] == "ee_delta"

@@ -171,6 +171,7 @@ def record_demos(config: DemoConfig, out: Path, progress: Callable[[int], object
         collector = DataCollector(noisy or env, record_infos=False, jpeg_encoding=False)
         expert = ScriptedExpert(config.control_mode)
         steps, seconds, pending = 0, 0.0, 0
+        began = time.perf_counter()
         try:
             for seed in seeds:
                 observation, info = collector.reset(seed=seed)
@@ -205,7 +206,8 @@ def record_demos(config: DemoConfig, out: Path, progress: Callable[[int], object
             _write_settings(settings, config, recorded, skipped)
         finally:
             collector.close()
-    return _summary(dataset, config, skipped, steps, seconds)
+        recording = time.perf_counter() - began
+    return _summary(dataset, config, skipped, steps, seconds, recording)
 
 
 def _flush(collector, dataset, dataset_id: str, config: DemoConfig):
@@ -246,11 +248,16 @@ def episode_seeds(out: Path, config: DemoConfig) -> list[int]:
     return list(json.loads(path.read_text())["seeds"])
 
 
-def _summary(dataset, config: DemoConfig, skipped: set[int], steps: int, seconds: float) -> dict:
+def _summary(dataset, config: DemoConfig, skipped: set[int], steps: int, seconds: float,
+             recording: float) -> dict:
+    """The set, and this run's speed: its env steps over the time spent stepping (the env,
+    the expert's actions and the collector), and over the whole run (resets, the expert's
+    planning, scenes without a grasp and the writes too)."""
     episodes = list(dataset.iterate_episodes())
     lifted = sum(bool(e.terminations[-1]) and float(e.rewards[-1]) > 0 for e in episodes)
     return {"dataset_id": demo_dataset_id(config), "episodes": len(episodes),
             "lifted": int(lifted), "no_grasp_found": len(skipped),
             "steps": int(dataset.total_steps),
             "env_steps_per_s_this_run": steps / seconds if seconds else float("nan"),
+            "env_steps_per_s_with_planning": steps / recording if steps else float("nan"),
             "config": asdict(config)}
