@@ -163,7 +163,9 @@ def test_sac_trains_on_the_dense_reward_logs_its_terms_and_resumes(tmp_path) -> 
     assert curve[0]["train_episodes"] >= 2
     terms = curve[0]["reward_terms"]
     assert 0.2 < terms["distance"] < 1.5 and terms["success"] == 0.0
+    assert all(0.0 <= p[k] <= 1.0 for p in curve for k in ("tipped", "knocked"))
     lines = (tmp_path / "sac" / "curve.jsonl").read_text().splitlines()
     assert [json.loads(line)["steps"] for line in lines] == [100, 200]
     more = train_rl(RLConfig(**{**config.__dict__, "steps": 300}), tmp_path / "sac")
     assert [p["steps"] for p in more] == [100, 200, 300]
+    assert more[2]["seconds"] > more[1]["seconds"]  # the clock runs on across a resume

@@ -1,6 +1,7 @@
 """RL baselines on the task with Stable-Baselines3: SAC and PPO on the dense reward.
 
-`train_rl` trains one algorithm with one seed on the task (`state` observations as
+`train_rl` trains one algorithm with one seed on the task (env `version`: v1, whose dense
+reward makes knocking an object over a failure, or v0; `state` observations as
 `StateFeatures`, `ee_delta`, `reward_type="dense"`, the target in `band`), evaluating the
 deterministic policy every `eval_every` steps on fixed held-out env seeds and appending
 each evaluation — success rate, mean return, the mean reward terms of the training
@@ -18,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from transgrasp.learning.task import TASK_BANDS, make_task_env
+from transgrasp.learning.task import TASK_BANDS, TASK_VERSIONS, make_task_env
+from transgrasp_env.control.grasp_sequence import KNOCKED_TILT, knocked
 from transgrasp.learning.wrappers import REWARD_TERMS, RewardTerms, StateFeatures
 
 ALGORITHMS = ("sac", "ppo")
@@ -31,6 +33,7 @@ class RLConfig:
     seed: int = 0
     steps: int = 100_000
     band: str = "near"
+    version: str = "v1"  # the env's: v0's dense reward paid for sweeping the glass over
     eval_every: int = 10_000
     eval_episodes: int = 10
     max_episode_steps: int | None = None  # None: the task's
@@ -38,6 +41,8 @@ class RLConfig:
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {self.algorithm!r}")
+        if self.version not in TASK_VERSIONS:
+            raise ValueError(f"version must be one of {tuple(TASK_VERSIONS)}, got {self.version!r}")
         if self.band not in TASK_BANDS:
             raise ValueError(f"band must be one of {tuple(TASK_BANDS)}, got {self.band!r}")
         for name in ("steps", "eval_every", "eval_episodes"):
@@ -48,19 +53,23 @@ class RLConfig:
 def make_rl_env(config: RLConfig):
     import gymnasium as gym
 
-    env = make_task_env(config.band, obs_mode="state", control_mode="ee_delta",
-                        reward_type="dense")
+    env = make_task_env(config.band, version=config.version, obs_mode="state",
+                        control_mode="ee_delta", reward_type="dense")
     if config.max_episode_steps is not None:
         env = gym.wrappers.TimeLimit(env.env, config.max_episode_steps)  # in place of the task's
     return StateFeatures(RewardTerms(env))
 
 
 def evaluate(model, config: RLConfig) -> dict:
-    """Success rate and mean return of the deterministic policy on the held-out seeds."""
+    """Success rate and mean return of the deterministic policy on the held-out seeds, and
+    the shares of its episodes that end with the target tipped over (`tipped`: beyond
+    `KNOCKED_TILT`, not lifted) or another object knocked (`knocked`: tilted or shifted, the
+    executor's thresholds), which v0's dense reward left unpunished."""
     env = make_rl_env(config)
-    successes, returns = 0, []
+    successes, returns, tips, knocks = 0, [], 0, 0
     for k in range(config.eval_episodes):
-        observation, _ = env.reset(seed=EVAL_SEED_START + k)
+        observation, info = env.reset(seed=EVAL_SEED_START + k)
+        start = np.asarray(info["object_poses"])
         total, done = 0.0, False
         while not done:
             action, _ = model.predict(observation, deterministic=True)
@@ -69,8 +78,27 @@ def evaluate(model, config: RLConfig) -> dict:
             done = terminated or truncated
         successes += bool(info["is_success"])
         returns.append(total)
+        end = np.asarray(info["object_poses"])
+        moved = knocked(start[:, :2, 3], end[:, :2, 3], end[:, 2, 2])
+        target = info["target_index"]
+        tips += bool(end[target, 2, 2] < np.cos(KNOCKED_TILT) and not info["is_success"])
+        knocks += bool(np.delete(moved, target).any())
     env.close()
-    return {"success_rate": successes / config.eval_episodes, "mean_return": float(np.mean(returns))}
+    n = config.eval_episodes
+    return {"success_rate": successes / n, "mean_return": float(np.mean(returns)),
+            "tipped": tips / n, "knocked": knocks / n}
+
+
+def evaluate_saved(config: RLConfig, folder: Path, episodes: int) -> dict:
+    """`evaluate` of the model last saved in `folder` on `episodes` held-out seeds."""
+    from stable_baselines3 import PPO, SAC
+
+    import torch
+
+    torch.set_num_threads(1)
+    model = {"sac": SAC, "ppo": PPO}[config.algorithm].load(Path(folder) / "model.zip",
+                                                              device="cpu")
+    return evaluate(model, RLConfig(**{**asdict(config), "eval_episodes": episodes}))
 
 
 def train_rl(config: RLConfig, out: Path, progress: Callable[[int], object] | None = None
@@ -103,7 +131,7 @@ def train_rl(config: RLConfig, out: Path, progress: Callable[[int], object] | No
             if config.algorithm == "ppo" else {}
         model = algorithm("MlpPolicy", env, seed=config.seed, device="cpu", verbose=0, **rollout)
     done = curve[-1]["steps"] if curve else 0
-    start = time.perf_counter()
+    start = time.perf_counter() - (curve[-1]["seconds"] if curve else 0.0)  # across resumes
 
     class Evaluations(BaseCallback):
         def __init__(self) -> None:

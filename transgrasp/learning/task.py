@@ -14,7 +14,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from transgrasp_env.envs import PR2_GLASS_GRASP_ID
+from transgrasp_env.envs import PR2_GLASS_GRASP_ID, PR2_GLASS_GRASP_V1_ID
 
 TASK_STEPS = 400  # control steps (16 s at 25 Hz)
 TASK_BANDS = {"near_middle": (0.45, 0.9), "near": (0.35, 0.5)}  # m from the robot
@@ -39,6 +39,12 @@ def task_kwargs(band: str = "near_middle", obs_mode: str = "state",
             "max_episode_steps": TASK_STEPS}
 
 
-def make_task_env(band: str = "near_middle", **kwargs) -> gym.Env:
-    """`gym.make` of the task (see `task_kwargs` for the keywords)."""
-    return gym.make(PR2_GLASS_GRASP_ID, **task_kwargs(band, **kwargs))
+TASK_VERSIONS = {"v0": PR2_GLASS_GRASP_ID, "v1": PR2_GLASS_GRASP_V1_ID}
+
+
+def make_task_env(band: str = "near_middle", version: str = "v0", **kwargs) -> gym.Env:
+    """`gym.make` of the task on the env `version` ("v0"; "v1": its dense reward makes
+    knocking glass over a failure; see `task_kwargs` for the keywords)."""
+    if version not in TASK_VERSIONS:
+        raise ValueError(f"version must be one of {tuple(TASK_VERSIONS)}, got {version!r}")
+    return gym.make(TASK_VERSIONS[version], **task_kwargs(band, **kwargs))

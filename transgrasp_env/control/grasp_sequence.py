@@ -35,6 +35,14 @@ KNOCKED_TILT = np.radians(15.0)
 KNOCKED_SHIFT = 0.03  # m
 
 
+def knocked(start_xy: np.ndarray, xy: np.ndarray, cos_tilt: np.ndarray) -> np.ndarray:
+    """Whether objects are knocked over: tilted beyond `KNOCKED_TILT` (`cos_tilt`: the z
+    axis's upward component) or moved beyond `KNOCKED_SHIFT` across the table from
+    `start_xy`; (..., 2), (..., 2), (...) in, (...) bool out."""
+    shift = np.linalg.norm(np.asarray(xy) - np.asarray(start_xy), axis=-1)
+    return (np.asarray(cos_tilt) < np.cos(KNOCKED_TILT)) | (shift > KNOCKED_SHIFT)
+
+
 class Stage(Enum):
     PRE_GRASP = "pre_grasp"
     APPROACH = "approach"
@@ -199,21 +207,19 @@ class GraspSequence:
         height = data.body(self.body).xpos[2] - self.scene.table.height
         grasp = evaluate(height, self.gripper.pad_forces(model, data, self.body),
                          self.outcome.broken)
-        knocked = []
+        over = []
         for placed in self.scene.objects:
             if placed.name == self.placed.name:
                 continue
             body = data.body(placed.name)
-            tilt = np.arccos(np.clip(body.xmat[8], -1, 1))
-            shift = np.linalg.norm(body.xpos[:2] - self._start[placed.name][:2])
-            if tilt > KNOCKED_TILT or shift > KNOCKED_SHIFT:
-                knocked.append(placed.name)
-        self.outcome.knocked_over = knocked
+            if knocked(self._start[placed.name][:2], body.xpos[:2], body.xmat[8]):
+                over.append(placed.name)
+        self.outcome.knocked_over = over
         if not (grasp.lifted and grasp.held):
             self._fail("slipped", f"object {height:.3f} m above the table, between the fingers: "
                                   f"{grasp.held}")
-        elif knocked:
-            self._fail("collision", f"knocked over {', '.join(knocked)}")
+        elif over:
+            self._fail("collision", f"knocked over {', '.join(over)}")
         else:
             self.outcome.success = True
             self.outcome.stage = Stage.SUCCEEDED

@@ -126,6 +126,8 @@ context cannot cross a `fork`, and a forked worker whose parent had rendered rai
 
 * v0: initial release (base motion, either arm and `base_ee_delta` added before release) (25 Hz control, 4 physics steps of 10 ms a control step; objects
   settled at reset; not yet published, so these changes before release kept the version).
+* v1: a dense reward in [−1, 0] a step with knocking an object over a failure that ends the
+  episode (below); everything else, v0 included, unchanged.
 """
 
 from __future__ import annotations
@@ -532,15 +534,19 @@ class PR2GlassGraspEnv(gym.Env):
     def _reward(self, info: dict) -> float:
         if self.reward_type == "sparse":
             return 1.0 if info["is_success"] else 0.0
-        body = self._bodies[self._target]
-        grasp_point = self.data.xpos[body] + self.data.xmat[body].reshape(3, 3)[:, 2] \
-            * self._grasp_height
-        distance = float(np.linalg.norm(self.data.site_xpos[self._sites[self.side]]
-                                        - grasp_point))
+        distance = self.grasp_point_distance()
         touch = float(np.all(info["pad_forces"] > HELD_FORCE))
         lift = min(max(info["lift_height"], 0.0) / LIFTED, 1.0)
         return (-distance + 0.5 * touch + 2.0 * touch * lift
                 + 10.0 * info["is_success"] - 10.0 * info["broken"])
+
+    def grasp_point_distance(self) -> float:
+        """The dense reward's `d`: the controlled tool frame's distance (m) to the target's
+        first taught grasp point."""
+        body = self._bodies[self._target]
+        grasp_point = self.data.xpos[body] + self.data.xmat[body].reshape(3, 3)[:, 2] \
+            * self._grasp_height
+        return float(np.linalg.norm(self.data.site_xpos[self._sites[self.side]] - grasp_point))
 
     # ----------------------------------------------------------------- rendering
     def render(self):
