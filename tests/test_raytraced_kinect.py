@@ -255,3 +255,29 @@ def test_the_matchers_running_best_is_the_volumes_argmax():
     assert lit.mean() > 0.5 and not lit.all()
     assert np.array_equal(best[lit], np.argmax(volume, axis=0)[lit])
     assert np.median(best[lit]) == 5 + 8  # the shift, found as its slot
+
+
+def test_every_mitsuba_call_of_a_capture_runs_on_the_capturing_thread(monkeypatch):
+    # Dr.Jit launches kernels asynchronously per thread: arrays shared across threads race
+    import threading
+
+    import drjit
+
+    mi = mitsuba()
+    calls: list[tuple[str, str]] = []
+
+    def recorded(function):
+        def call(*args, **kwargs):
+            calls.append((function.__name__, threading.current_thread().name))
+            return function(*args, **kwargs)
+        return call
+
+    for module, name in ((mi, "render"), (mi, "load_dict"), (drjit, "eval")):
+        monkeypatch.setattr(module, name, recorded(getattr(module, name)))
+    scene = build_scene(5)
+    data = mujoco.MjData(scene.model)
+    scene.reset(data)
+    with KinectSensor(scene, 80, 60, model="raytraced") as sensor:
+        sensor.capture(data, np.random.default_rng(0))  # the first makes the reference too
+    assert {"render", "load_dict", "eval"} <= {name for name, _ in calls}
+    assert {thread for _, thread in calls} == {threading.current_thread().name}

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from transgrasp_env.scene import Scene
-from transgrasp_env.sensors.raytrace.infrared_camera import InfraredCamera
+from transgrasp_env.sensors.raytrace.infrared_camera import InfraredCamera, TracedView
 from transgrasp_env.sensors.raytrace.mitsuba_scene import MitsubaScene
 from transgrasp_env.sensors.raytrace.mitsuba_setup import VARIANT, mitsuba
 from transgrasp_env.sensors.raytrace.raytrace_config import RaytraceConfig
@@ -109,13 +109,16 @@ class RaytracedKinect:
                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rgb uint8, depth float32 m registered to the colour camera, IR uint8) of `data`.
 
-        The IR view is traced first (all its Mitsuba work); the colour image then renders on a
-        second thread while this one gathers the dots and matches (numpy and OpenCV).
-        The random numbers are drawn in the same order as one after the other."""
+        Every Mitsuba (Dr.Jit) call runs on this thread: the IR view is traced first, then the
+        colour image renders here while a helper thread gathers the dots and matches (numpy
+        and OpenCV alone). Dr.Jit's kernels are launched asynchronously per thread, so
+        sharing its arrays across threads can race. The random numbers are drawn in the same
+        order as one after the other."""
         mi, config = self.mi, self.config
         colour_from_ir = np.eye(4)
         colour_from_ir[0, 3] = config.colour_to_ir
         world_from_ir = world_from_camera @ colour_from_ir
+        reference = self.reference()
         self._ir.update(data)
         traced = self.ir_camera.trace(mi, self._ir.scene, world_from_ir, rng)
         noise = self.ir_camera.noise(rng)
@@ -125,15 +128,23 @@ class RaytracedKinect:
         params["colour_camera.to_world"] = mi.Transform4f(_look_at(mi, world_from_camera).matrix)
         params.update()
         with ThreadPoolExecutor(1) as pool:
-            colour = pool.submit(self._render_colour, colour_seed)
-            ir = self.ir_camera.exposed(self.ir_camera.gather(traced), noise)
-            depth_ir = depth_from_ir(ir, self.reference(), float(self.K[0, 0]), self.baseline,
-                                     config.reference_distance, self.near, self.far,
-                                     config.window_px, config.min_score, config.uniqueness)
-            depth = register_depth(depth_ir, self.K, self.K, colour_from_ir,
-                                   (self.height, self.width))
-            rgb = colour.result()
+            matched = pool.submit(self._match, traced, noise, reference, colour_from_ir)
+            rgb = self._render_colour(colour_seed)
+            ir, depth = matched.result()
         return rgb, depth, ir
+
+    def _match(self, traced: TracedView, noise: np.ndarray, reference: np.ndarray,
+               colour_from_ir: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The IR image of a traced view and its depth registered to the colour camera
+        (numpy and OpenCV: no Mitsuba call, so it runs beside a render)."""
+        config = self.config
+        ir = self.ir_camera.exposed(self.ir_camera.gather(traced), noise)
+        depth_ir = depth_from_ir(ir, reference, float(self.K[0, 0]), self.baseline,
+                                 config.reference_distance, self.near, self.far,
+                                 config.window_px, config.min_score, config.uniqueness)
+        depth = register_depth(depth_ir, self.K, self.K, colour_from_ir,
+                               (self.height, self.width))
+        return ir, depth
 
     def _render_colour(self, seed: int) -> np.ndarray:
         image = self.mi.render(self._colour.scene, seed=seed, spp=self.config.colour_samples)
