@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -121,6 +122,27 @@ def test_training_resumes_from_its_checkpoint_to_the_same_weights(tiny_set: Path
                           widths=(8, 12, 16)), tiny_set, tmp_path / "parts.pt")
 
 
+def test_fine_tuning_starts_from_the_given_weights(tiny_set: Path, tmp_path: Path) -> None:
+    config = TrainConfig(steps=4, batch=2, checkpoint_every=4, validation_share=0.34,
+                         widths=(8, 12, 16))
+    train(config, tiny_set, tmp_path / "base.pt")
+    base, _, _ = load_model(tmp_path / "base.pt", "segmenter")
+    tuned = replace(config, steps=1, learning_rate=1e-9, init=str(tmp_path / "base.pt"))
+    train(tuned, tiny_set, tmp_path / "tuned.pt")
+    start, _, _ = load_model(tmp_path / "tuned.pt", "segmenter")  # one step, barely moved
+    train(replace(tuned, init=None), tiny_set, tmp_path / "afresh.pt")
+    afresh, _, _ = load_model(tmp_path / "afresh.pt", "segmenter")
+    # the weights (not batch norm's running statistics, which one step moves)
+    assert all(torch.allclose(a, b, atol=1e-5) for a, b in
+               zip(base.parameters(), start.parameters()))
+    assert not all(torch.allclose(a, b, atol=1e-5) for a, b in
+                   zip(base.parameters(), afresh.parameters()))
+    with pytest.raises(TrainingError, match="widths"):
+        train(replace(tuned, widths=(8, 12)), tiny_set, tmp_path / "other.pt")
+    with pytest.raises(TrainingError, match="on rgb"):
+        train(replace(tuned, inputs="rgbd"), tiny_set, tmp_path / "other.pt")
+
+
 def test_bad_training_settings_and_model_files_are_named(tmp_path: Path) -> None:
     with pytest.raises(TrainingError, match="takes inputs"):
         TrainConfig(kind="completer", inputs="rgb")
@@ -220,3 +242,28 @@ def test_torch_and_scikit_learn_load_only_with_the_learned_methods() -> None:
             "if m in sys.modules] or False)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_on_raytraced_frames_the_learned_methods_use_the_model_fine_tuned_on_them() -> None:
+    assert detection_eval.FOR_SENSOR[("learned_rgbd", "raytraced")].endswith(
+        "segmenter_rgbd_raytraced")
+    assert detection_eval.detector_named("learned_rgbd", "raytraced").threshold == \
+        TUNED["segmenter_rgbd_raytraced"][0]
+    assert detection_eval.detector_named("learned_rgb", "raytraced").threshold == \
+        TUNED["segmenter_rgb"][0]  # no ray-traced RGB model: the fast one's
+    seed = 9003  # a ray-traced tuning scene: five glasses, two dark and two steel distractors
+    config = detection_eval.DetectionEvalConfig(sensor="raytraced")
+    frame, _ = detection_eval.eval_frame(seed, config)
+    truth = frame.ground_truth
+    glass = detection_eval.glass_in_view(frame, config)
+    opaque = [i for i, o in enumerate(truth.objects) if o.optical_class != "glass"]
+
+    def counts(detection):
+        return detection_eval.match_candidates([c.mask for c in detection.candidates],
+                                               truth.object_ids, glass, opaque, 0.5)
+
+    tuned = counts(detection_eval.run_method("learned_rgbd_models", frame.rgb, frame.depth,
+                                             frame.K, sensor="raytraced"))
+    fast = counts(detection_eval.segmenter_rgbd_with_models()(frame.rgb, frame.depth, frame.K))
+    assert len(glass) == 5 and tuned["correct"] >= 4 and tuned["candidates"] <= 5
+    assert fast["correct"] <= 2

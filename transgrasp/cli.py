@@ -111,7 +111,7 @@ def _detect(args: argparse.Namespace) -> int:
     else:  # a learned one (pip install 'transgrasp[learn]')
         from transgrasp.experiments.detection_eval import detector_named
 
-        detection = detector_named(args.method)(frame.rgb, frame.depth, frame.K)
+        detection = detector_named(args.method, args.sensor)(frame.rgb, frame.depth, frame.K)
     result = detection_to_json(detection)
     picture = overlay_picture(frame.rgb, detection)
     estimates = []
@@ -581,7 +581,7 @@ def _train(args: argparse.Namespace) -> int:
                          batch=args.batch or 8, learning_rate=args.learning_rate or 3e-3,
                          seed=args.seed,
                          validation_share=args.validation_share,
-                         checkpoint_every=args.checkpoint_every)
+                         checkpoint_every=args.checkpoint_every, init=args.init)
     if not (args.data / "dataset.json").is_file():
         raise ValueError(f"--data {args.data} is no data set (no dataset.json): write one with "
                          f"`transgrasp dataset` (docs/learning.md)")
@@ -673,6 +673,9 @@ def _add_train_command(commands) -> None:
     parser.add_argument("--validation-share", type=float, default=0.05,
                         help="share of the scenes held out to validate on")
     parser.add_argument("--checkpoint-every", type=int, default=100, metavar="STEPS")
+    parser.add_argument("--init", default=None, metavar="MODEL",
+                        help="start from this model's weights (a .pt file or a shipped name, "
+                             "e.g. segmenter_rgbd): fine-tune it on --data")
     parser.add_argument("--minutes", type=float, default=None,
                         help="stop after about so long (at a checkpoint); rerun to resume")
     parser.add_argument("--restart", action="store_true",

@@ -134,7 +134,7 @@ def run_demo(seed: int, out: Path, policy: str = "perception", width: int = 640,
     perception = PerceptionGraspPolicy(
         target=target, arm=arm, base_motion=base_motion,
         config=PerceivedPolicyConfig(detection=DetectionConfig.for_sensor(sensor)),
-        detector=detector_named(detector) if detector else None)
+        detector=detector_named(detector, sensor) if detector else None)
     oracle = OracleGraspPolicy(arm=arm, base_motion=base_motion)
     plugin = (load_factory(policy)(target=target, arm=arm, base_motion=base_motion)
               if is_plugin(policy) else None)

@@ -18,6 +18,11 @@ def segmenter_rgbd() -> LearnedSegmenter:
     return LearnedSegmenter("segmenter_rgbd")
 
 
+def segmenter_rgbd_raytraced() -> LearnedSegmenter:
+    """The RGB-D detector fine-tuned on the ray-traced Kinect's frames."""
+    return LearnedSegmenter("segmenter_rgbd_raytraced")
+
+
 def completer() -> LearnedCompleter:
     """The U-Net depth completer."""
     return LearnedCompleter("completer")

@@ -69,6 +69,12 @@ LEARNED_DETECTORS = {  # trained here (`transgrasp train`), shipped with the pac
 }
 
 
+# the shipped model a learned method uses on another sensor's frames than the fast one's
+FOR_SENSOR = {("learned_rgbd", "raytraced"): "perception.learned.shipped:segmenter_rgbd_raytraced",
+              ("learned_rgbd_models", "raytraced"):
+                  "transgrasp.experiments.detection_eval:segmenter_rgbd_raytraced_with_models"}
+
+
 def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]:
     """Models of the glass objects a scene may hold."""
     return glass_pose_models(names)
@@ -88,6 +94,13 @@ def segmenter_rgbd_with_models():
     return LearnedSegmenter("segmenter_rgbd", models=glass_models())
 
 
+def segmenter_rgbd_raytraced_with_models():
+    """The RGB-D segmenter fine-tuned on ray-traced frames, with the five glass models."""
+    from perception.learned.segmenter import LearnedSegmenter
+
+    return LearnedSegmenter("segmenter_rgbd_raytraced", models=glass_models())
+
+
 def method_label(method: str) -> str:
     """A method's name in tables and plots: a built-in's label, else its import path."""
     if method in LEARNED_DETECTORS:
@@ -104,9 +117,12 @@ def method_stem(method: str) -> str:
     return f"{Path(where).stem if where.endswith('.py') else where.replace('.', '-')}-{name}"
 
 
-def detector_named(method: str):
-    """The `perception.Detector` a learned method's name or an import path gives."""
-    return load_method(LEARNED_DETECTORS[method][1] if method in LEARNED_DETECTORS else method)
+def detector_named(method: str, sensor: str = "fast"):
+    """The `perception.Detector` a learned method's name (its model for `sensor`'s frames
+    where one was trained on them: `FOR_SENSOR`) or an import path gives."""
+    if method in LEARNED_DETECTORS:
+        return load_method(FOR_SENSOR.get((method, sensor), LEARNED_DETECTORS[method][1]))
+    return load_method(method)
 
 
 def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
@@ -117,7 +133,8 @@ def run_method(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
     `perception.Detector` named by its import path (`FILE.py:factory`, `module:factory`),
     its result checked."""
     if is_plugin(method) or method in LEARNED_DETECTORS:
-        return checked_detection(detector_named(method)(rgb, depth, K), depth.shape, method)
+        return checked_detection(detector_named(method, sensor)(rgb, depth, K), depth.shape,
+                                 method)
     spec = EVAL_METHODS[method]
     chosen = (glass_models() if models is None else tuple(models)) if spec.with_models else ()
     config = spec.config or DetectionConfig.for_sensor(sensor)

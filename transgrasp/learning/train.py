@@ -36,7 +36,10 @@ class TrainingError(ValueError):
 @dataclass(frozen=True)
 class TrainConfig:
     """What one training run does: `steps` batches of `batch` frames, Adam at
-    `learning_rate` (warmed up, then cosine-decayed), `validation_share` of the scenes held out."""
+    `learning_rate` (warmed up, then cosine-decayed), `validation_share` of the scenes held out.
+    `init`: a model file or shipped model's name whose weights it starts from (fine-tuning,
+    e.g. the shipped segmenter on another sensor's frames); its kind, inputs and widths
+    must be this run's."""
 
     kind: str = "segmenter"
     inputs: str = "rgb"
@@ -47,6 +50,7 @@ class TrainConfig:
     validation_share: float = 0.05
     checkpoint_every: int = 100
     widths: tuple[int, ...] = (16, 24, 32, 48, 64)
+    init: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in INPUTS_OF:
@@ -134,6 +138,18 @@ def validation_loss(model: nn.Module, data: TrainingSet, config: TrainConfig) ->
     return float(np.sum(losses) / len(data))
 
 
+def initial_weights(config: TrainConfig) -> dict:
+    """The state of `config.init`, checked against the network `config` trains."""
+    from perception.learned.weights import load_model
+
+    model, inputs, _ = load_model(config.init, config.kind)
+    if inputs != config.inputs or tuple(model.spec.widths) != config.widths:
+        raise TrainingError(f"init {config.init} is a {config.kind} on {inputs} with widths "
+                            f"{tuple(model.spec.widths)}; this run trains one on "
+                            f"{config.inputs} with widths {config.widths}")
+    return model.state_dict()
+
+
 def settings_of(config: TrainConfig, data_dir: Path) -> dict:
     manifest = json.loads((data_dir / "dataset.json").read_text())
     return {"train": asdict(config) | {"widths": list(config.widths)},
@@ -178,6 +194,8 @@ def train(config: TrainConfig, data_dir: Path | str, out: Path | str,
     optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
     rng = np.random.default_rng(config.seed)
     step, history, seconds = 0, [], 0.0
+    if config.init is not None:
+        model.load_state_dict(initial_weights(config))
     if checkpoint.is_file() and not restart:
         record = read_record(checkpoint)
         if record["meta"]["settings"] != settings:
