@@ -249,8 +249,8 @@ def test_on_raytraced_frames_the_learned_methods_use_the_model_fine_tuned_on_the
         "segmenter_rgbd_raytraced")
     assert detection_eval.detector_named("learned_rgbd", "raytraced").threshold == \
         TUNED["segmenter_rgbd_raytraced"][0]
-    assert detection_eval.detector_named("learned_rgb", "raytraced").threshold == \
-        TUNED["segmenter_rgb"][0]  # no ray-traced RGB model: the fast one's
+    assert detection_eval.detector_named("learned_rgb_models", "raytraced").models
+    assert detection_eval.detector_named("learned_rgb").threshold == TUNED["segmenter_rgb"][0]
     seed = 9003  # a ray-traced tuning scene: five glasses, two dark and two steel distractors
     config = detection_eval.DetectionEvalConfig(sensor="raytraced")
     frame, _ = detection_eval.eval_frame(seed, config)

@@ -27,9 +27,9 @@ from perception.pose_model import PoseModel, checked_models
 
 # (glass threshold, contact threshold, smallest object in px at 640×480) per shipped model,
 # chosen on the learned methods' tuning seeds 16000–16119 (Table 6.1's scenes); the
-# ray-traced one's on the ray-traced sensor's tuning seeds 9000–9019
+# ray-traced ones' on the ray-traced sensor's tuning seeds 9000–9019
 TUNED = {"segmenter_rgb": (0.7, 0.1, 240), "segmenter_rgbd": (0.8, 0.1, 400),
-         "segmenter_rgbd_raytraced": (0.5, 0.1, 400)}
+         "segmenter_rgb_raytraced": (0.7, 0.1, 400), "segmenter_rgbd_raytraced": (0.5, 0.1, 400)}
 
 
 class LearnedSegmenter:

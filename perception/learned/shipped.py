@@ -18,6 +18,11 @@ def segmenter_rgbd() -> LearnedSegmenter:
     return LearnedSegmenter("segmenter_rgbd")
 
 
+def segmenter_rgb_raytraced() -> LearnedSegmenter:
+    """The RGB detector fine-tuned on the ray-traced Kinect's (path-traced) colour images."""
+    return LearnedSegmenter("segmenter_rgb_raytraced")
+
+
 def segmenter_rgbd_raytraced() -> LearnedSegmenter:
     """The RGB-D detector fine-tuned on the ray-traced Kinect's frames."""
     return LearnedSegmenter("segmenter_rgbd_raytraced")

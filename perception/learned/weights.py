@@ -13,6 +13,7 @@ from perception.learned.network import NetworkSpec, UNet
 KINDS = ("segmenter", "completer")
 SHIPPED = Path(__file__).with_name("weights")
 SHIPPED_NAMES = {"segmenter_rgb": ("segmenter", "rgb"), "segmenter_rgbd": ("segmenter", "rgbd"),
+                 "segmenter_rgb_raytraced": ("segmenter", "rgb"),
                  "segmenter_rgbd_raytraced": ("segmenter", "rgbd"),
                  "completer": ("completer", "completion")}
 

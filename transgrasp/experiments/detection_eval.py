@@ -70,9 +70,11 @@ LEARNED_DETECTORS = {  # trained here (`transgrasp train`), shipped with the pac
 
 
 # the shipped model a learned method uses on another sensor's frames than the fast one's
-FOR_SENSOR = {("learned_rgbd", "raytraced"): "perception.learned.shipped:segmenter_rgbd_raytraced",
-              ("learned_rgbd_models", "raytraced"):
-                  "transgrasp.experiments.detection_eval:segmenter_rgbd_raytraced_with_models"}
+_SHIPPED, _HERE = "perception.learned.shipped:", "transgrasp.experiments.detection_eval:"
+FOR_SENSOR = {("learned_rgb", "raytraced"): _SHIPPED + "segmenter_rgb_raytraced",
+              ("learned_rgbd", "raytraced"): _SHIPPED + "segmenter_rgbd_raytraced",
+              ("learned_rgb_models", "raytraced"): _HERE + "segmenter_rgb_raytraced_with_models",
+              ("learned_rgbd_models", "raytraced"): _HERE + "segmenter_rgbd_raytraced_with_models"}
 
 
 def glass_models(names: Sequence[str] = THESIS_OBJECTS) -> tuple[PoseModel, ...]:
@@ -92,6 +94,13 @@ def segmenter_rgbd_with_models():
     from perception.learned.segmenter import LearnedSegmenter
 
     return LearnedSegmenter("segmenter_rgbd", models=glass_models())
+
+
+def segmenter_rgb_raytraced_with_models():
+    """The RGB segmenter fine-tuned on ray-traced frames, with the five glass models."""
+    from perception.learned.segmenter import LearnedSegmenter
+
+    return LearnedSegmenter("segmenter_rgb_raytraced", models=glass_models())
 
 
 def segmenter_rgbd_raytraced_with_models():
