@@ -49,3 +49,19 @@ def test_bad_pose_experiment_settings_are_refused() -> None:
         PoseEvalConfig(objects="everything")
     with pytest.raises(ValueError, match="methods"):
         PoseEvalConfig(methods=("magic",))
+    with pytest.raises(ValueError, match="detector must be one of"):
+        PoseEvalConfig(detector="magic")
+
+
+def test_the_pose_run_takes_its_candidates_from_the_named_detector() -> None:
+    from transgrasp.experiments.pose_eval import evaluate_scene
+
+    config = PoseEvalConfig(scenes=1, seed_start=16024, objects="thesis", methods=("ours",),
+                            detector="learned_rgbd")  # a tuning scene: it merges five into three
+    assert config.default_stem.endswith("_detector_learned_rgbd")
+    merged = evaluate_scene(16024, config)["detection"]
+    split = evaluate_scene(16024, PoseEvalConfig(scenes=1, seed_start=16024, objects="thesis",
+                                                 methods=("ours",),
+                                                 detector="learned_rgbd_models"))["detection"]
+    assert merged["candidates"] < merged["glass_in_view"] == 5
+    assert split["correct"] == 5

@@ -199,7 +199,7 @@ def _eval_pose(args: argparse.Namespace) -> int:
         return _eval_pose_bop(args)
     config = PoseEvalConfig(scenes=args.scenes, seed_start=args.seed_start,
                             objects=args.objects, methods=tuple(args.methods),
-                            sensor=args.sensor)
+                            sensor=args.sensor, detector=args.detector or "")
     _run_experiment("pose", config, run_pose_eval, markdown_table, args)
     return 0
 
@@ -482,6 +482,10 @@ def _add_eval_commands(commands) -> None:
     pose.add_argument("--methods", nargs="+", default=["ours", "thesis"],
                       help="ours, thesis, or your perception.PoseEstimator as FILE.py:factory "
                            "or module:factory (default: ours thesis)")
+    pose.add_argument("--detector", default=None, metavar="NAME|FILE.py:factory",
+                      help="the candidates' detector: a learned one (learned_rgbd_models, ...; "
+                           "its ray-traced model with --sensor raytraced) or your "
+                           "perception.Detector (default: the thesis method with the models)")
     pose.add_argument("--bop", type=Path, default=None, metavar="DIR",
                       help="run on a BOP-format set instead (ours from `transgrasp dataset`, "
                            "or another): BOP19 results CSVs, AR_MSSD / AR_MSPD, 2 cm recall")

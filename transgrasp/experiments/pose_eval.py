@@ -1,8 +1,8 @@
 """Recognition and pose estimation of the glass objects (thesis ch. 4), against ground truth.
 
 Table 6.1's scenes (the thesis's five glass objects among dark and shiny distractors, one
-Kinect frame each). Detection runs once a frame, with the glass models, and both
-estimators work on its candidates. Each glass object in view is matched to at most one
+Kinect frame each). Detection runs once a frame (the thesis method with the glass models,
+or the `detector` named), and both estimators work on its candidates. Each glass object in view is matched to at most one
 candidate (mask IoU ≥ 0.5, greedy, as in the detection experiment) and scored: detected,
 identity right (among the models given: the five thesis objects, or all eight glass
 objects of the library), position error of the object-frame origin (bottom centre), axis
@@ -21,9 +21,10 @@ import numpy as np
 from perception import detect, estimate_poses
 from perception.detection import DetectionConfig
 from perception.pose import METHODS as POSE_METHODS
-from perception.methods import checked_estimates
-from transgrasp.experiments.detection_eval import (DetectionEvalConfig, eval_frame,
-                                                   glass_in_view, match_to_glass, method_stem)
+from perception.methods import checked_detection, checked_estimates
+from transgrasp.experiments.detection_eval import (LEARNED_DETECTORS, DetectionEvalConfig,
+                                                   detector_named, eval_frame, glass_in_view,
+                                                   match_to_glass, method_stem)
 from transgrasp.experiments.results_log import run_experiment
 from transgrasp.experiments.run_config import RunConfig
 from transgrasp.experiments.workers import Workers
@@ -45,9 +46,15 @@ class PoseEvalConfig(RunConfig):
     seed_start: int = 1000
     objects: str = "all-glass"  # the models recognition chooses among: "thesis" or "all-glass"
     methods: tuple[str, ...] = POSE_METHODS
+    # the candidates' detector: "" the thesis method with the models, else a learned one
+    # (`LEARNED_DETECTORS`, its model for the sensor) or a Detector's import path
+    detector: str = ""
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.detector and self.detector not in LEARNED_DETECTORS and not is_plugin(self.detector):
+            raise ValueError(f"detector must be one of {tuple(LEARNED_DETECTORS)} or a "
+                             f"Detector's import path (FILE.py:factory), got {self.detector!r}")
         if self.objects not in MODEL_SETS:
             raise ValueError(f"objects must be one of {tuple(MODEL_SETS)}, got {self.objects!r}")
         if not self.methods or {m for m in self.methods
@@ -61,7 +68,8 @@ class PoseEvalConfig(RunConfig):
         methods = ("" if self.methods == POSE_METHODS
                    else "_" + "_".join(map(method_stem, self.methods)))
         objects = "" if self.objects == "all-glass" else f"_{self.objects}_models"
-        return f"pose{self.stem_suffix}{objects}{methods}"
+        detector = f"_detector_{method_stem(self.detector)}" if self.detector else ""
+        return f"pose{self.stem_suffix}{objects}{methods}{detector}"
 
     def detection_config(self) -> DetectionEvalConfig:
         return DetectionEvalConfig(scenes=self.scenes, seed_start=self.seed_start,
@@ -85,8 +93,13 @@ def evaluate_scene(seed: int, config: PoseEvalConfig) -> dict:
     truth = frame.ground_truth
     glass = glass_in_view(frame, detection_config)
     start = time.perf_counter()
-    detection = detect(frame.rgb, frame.depth, frame.K, models=models,
-                       config=DetectionConfig.for_sensor(config.sensor))
+    if config.detector:
+        with in_scene(f"scene {seed}"):
+            detection = checked_detection(detector_named(config.detector, config.sensor)(
+                frame.rgb, frame.depth, frame.K), frame.depth.shape, config.detector)
+    else:
+        detection = detect(frame.rgb, frame.depth, frame.K, models=models,
+                           config=DetectionConfig.for_sensor(config.sensor))
     detect_seconds = time.perf_counter() - start
     masks = [c.mask for c in detection.candidates]
     matched = match_to_glass(masks, truth.object_ids, glass, detection_config.iou_threshold)
