@@ -251,6 +251,10 @@ def test_on_raytraced_frames_the_learned_methods_use_the_model_fine_tuned_on_the
         TUNED["segmenter_rgbd_raytraced"][0]
     assert detection_eval.detector_named("learned_rgb_models", "raytraced").models
     assert detection_eval.detector_named("learned_rgb").threshold == TUNED["segmenter_rgb"][0]
+    drawn = depth_eval.completer_named("learned_models", "raytraced")
+    assert "learn_set_raytraced" in drawn.fallback.meta["command"]
+    assert "learn_set_raytraced" in drawn.detector.meta["command"]
+    assert "learn_set_raytraced" not in depth_eval.completer_named("learned").meta["command"]
     seed = 9003  # a ray-traced tuning scene: five glasses, two dark and two steel distractors
     config = detection_eval.DetectionEvalConfig(sensor="raytraced")
     frame, _ = detection_eval.eval_frame(seed, config)

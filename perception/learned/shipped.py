@@ -33,6 +33,11 @@ def completer() -> LearnedCompleter:
     return LearnedCompleter("completer")
 
 
+def completer_raytraced() -> LearnedCompleter:
+    """The depth completer fine-tuned on the ray-traced Kinect's frames."""
+    return LearnedCompleter("completer_raytraced")
+
+
 def lda() -> LdaDetector:
     """The thesis's LDA patch detector (colour alone)."""
     return LdaDetector("lda")

@@ -15,7 +15,8 @@ SHIPPED = Path(__file__).with_name("weights")
 SHIPPED_NAMES = {"segmenter_rgb": ("segmenter", "rgb"), "segmenter_rgbd": ("segmenter", "rgbd"),
                  "segmenter_rgb_raytraced": ("segmenter", "rgb"),
                  "segmenter_rgbd_raytraced": ("segmenter", "rgbd"),
-                 "completer": ("completer", "completion")}
+                 "completer": ("completer", "completion"),
+                 "completer_raytraced": ("completer", "completion")}
 
 
 class WeightsError(ValueError):

@@ -35,6 +35,10 @@ LEARNED_COMPLETERS = {  # pip install 'transgrasp[learn]': trained here, shipped
     # from its model at its estimated pose; the U-Net's completion elsewhere
     "learned_models": "transgrasp.experiments.depth_eval:completer_with_models",
 }
+# the shipped models a learned method uses on the ray-traced sensor's frames
+FOR_SENSOR = {("learned", "raytraced"): "perception.learned.shipped:completer_raytraced",
+              ("learned_models", "raytraced"):
+                  "transgrasp.experiments.depth_eval:completer_raytraced_with_models"}
 REGIONS = ("glass", "all")  # the pixels scored: inside the glass objects, or every valid one
 METRICS = ("rmse", "rel", "mae", *(f"delta_{k:.2f}" for k in THRESHOLDS), "coverage")
 
@@ -61,27 +65,37 @@ class DepthEvalConfig(RunConfig):
         return f"depth{self.stem_suffix}{methods}"
 
 
-def completer_with_models():
+def completer_with_models(sensor: str = "fast"):
     """`perception.depth_from_models.ModelDepthCompleter` with the learned RGB-D detector,
-    the thesis's five glass models and the learned completer."""
+    the thesis's five glass models and the learned completer (`sensor`'s models)."""
     from perception.depth_from_models import ModelDepthCompleter
-    from perception.learned.shipped import completer
-    from transgrasp.experiments.detection_eval import glass_models, segmenter_rgbd_with_models
+    from perception.learned.completer import LearnedCompleter
+    from perception.learned.segmenter import LearnedSegmenter
+    from transgrasp.experiments.detection_eval import glass_models
 
-    return ModelDepthCompleter(segmenter_rgbd_with_models(), glass_models(), completer())
+    suffix = "_raytraced" if sensor == "raytraced" else ""
+    return ModelDepthCompleter(LearnedSegmenter(f"segmenter_rgbd{suffix}", models=glass_models()),
+                               glass_models(), LearnedCompleter(f"completer{suffix}"))
 
 
-def completer_named(method: str):
-    """The completer a name or import path gives (see `DepthEvalConfig.methods`)."""
+def completer_raytraced_with_models():
+    """`completer_with_models` of the models fine-tuned on ray-traced frames."""
+    return completer_with_models("raytraced")
+
+
+def completer_named(method: str, sensor: str = "fast"):
+    """The completer a name (a learned one's model for `sensor`'s frames: `FOR_SENSOR`) or
+    import path gives (see `DepthEvalConfig.methods`)."""
     if method in COMPLETERS:
         return COMPLETERS[method]
-    return load_method(LEARNED_COMPLETERS.get(method, method))
+    return load_method(FOR_SENSOR.get((method, sensor), LEARNED_COMPLETERS.get(method, method)))
 
 
-def complete(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """`method`'s completion of `depth`, checked (a built-in's, the learned one's or a
-    plug-in's)."""
-    completer = completer_named(method)
+def complete(method: str, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
+             sensor: str = "fast") -> np.ndarray:
+    """`method`'s completion of `depth`, checked (a built-in's, the learned one's for
+    `sensor`, or a plug-in's)."""
+    completer = completer_named(method, sensor)
     return checked_depth(completer(rgb, depth, K), depth.shape, method)
 
 
@@ -102,7 +116,7 @@ def evaluate_scene(seed: int, config: DepthEvalConfig) -> dict:
     for method in config.methods:
         start = time.perf_counter()
         with in_scene(f"scene {seed}"):
-            completed = complete(method, frame.rgb, frame.depth, frame.K)
+            completed = complete(method, frame.rgb, frame.depth, frame.K, config.sensor)
         record["methods"][method] = {
             "glass": depth_errors(completed, truth.ideal_depth, glass),
             "all": depth_errors(completed, truth.ideal_depth),

@@ -160,7 +160,7 @@ def evaluate_scene(seed: int, config: GraspEvalConfig) -> dict:
     elif config.poses == "truth":
         policy = OracleGraspPolicy(arm=config.arm, base_motion=config.base_motion)
     else:
-        completer = completer_named(config.completer) if config.completer else None
+        completer = completer_named(config.completer, config.sensor) if config.completer else None
         detector = detector_named(config.detector, config.sensor) if config.detector else None
         policy = PerceptionGraspPolicy(
             target=target, arm=config.arm, base_motion=config.base_motion, completer=completer,
